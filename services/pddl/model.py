@@ -1,0 +1,409 @@
+"""The typed PDDL model: domains, problems, conditions, effects and states.
+
+All model objects are immutable and compare by value, so ``parse -> write -> parse``
+round trips can be checked with ``==``.
+
+Names
+    Every name is lower case (PDDL is case-insensitive; the parser folds case).
+
+Terms
+    A term is a plain string: a variable if it starts with ``?`` (see :func:`is_variable`),
+    otherwise the name of an object (a problem object or a domain constant). Object-valued
+    function applications, ``(position ?x)``, are :class:`FluentTerm` and may only stand on
+    a side of :class:`Equals` or as the target of :class:`Assign`.
+
+Types
+    ``object`` is the root type and always present in ``Domain.types``. A type may have
+    several parents; ``Domain.ancestors(t)`` is the reflexive-transitive closure, so it
+    holds ``t`` itself and ``object``.
+
+Object fluents in states
+    A :class:`State` is a set of ground :class:`Fact`. The value of an object fluent is a
+    fact too, with the value appended as the last argument: ``(position cup1) = shelf1``
+    is ``Fact("position", ("cup1", "shelf1"))``. The domain knows which names are
+    functions (``Domain.functions``); a fluent with no such fact is undefined.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import NamedTuple
+
+from services.pddl.errors import PddlSemanticError
+
+ROOT_TYPE = "object"
+
+Term = str
+
+
+def is_variable(term: Term) -> bool:
+    """True for a variable (``?x``), False for an object name."""
+    return term.startswith("?")
+
+
+def _frozen(mapping: Mapping[str, object]) -> MappingProxyType:
+    return MappingProxyType(dict(mapping))
+
+
+# --- declarations ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Parameter:
+    """A typed variable of an action, predicate, function or quantifier (``?x - cup``)."""
+
+    name: str
+    type: str = ROOT_TYPE
+
+
+@dataclass(frozen=True, slots=True)
+class TypeDef:
+    """A declared type and its direct parents (empty only for ``object``)."""
+
+    name: str
+    parents: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Predicate:
+    name: str
+    params: tuple[Parameter, ...]
+
+    @property
+    def arity(self) -> int:
+        return len(self.params)
+
+
+@dataclass(frozen=True, slots=True)
+class Function:
+    """An object-valued function: ``(position ?t - transportable) - base``."""
+
+    name: str
+    params: tuple[Parameter, ...]
+    value_type: str
+
+    @property
+    def arity(self) -> int:
+        return len(self.params)
+
+
+# --- conditions -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class FluentTerm:
+    """An application of an object-valued function, ``(position ?x)``."""
+
+    function: str
+    args: tuple[Term, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Atom:
+    predicate: str
+    args: tuple[Term, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Equals:
+    """``(= left right)``: object identity if both sides are terms; a fluent test
+    ``(= (position ?x) ?y)`` if a side is a :class:`FluentTerm`."""
+
+    left: Term | FluentTerm
+    right: Term | FluentTerm
+
+
+@dataclass(frozen=True, slots=True)
+class Not:
+    body: Condition
+
+
+@dataclass(frozen=True, slots=True)
+class And:
+    """A conjunction; ``And(())`` is the condition that always holds."""
+
+    parts: tuple[Condition, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Or:
+    """A disjunction; ``Or(())`` never holds."""
+
+    parts: tuple[Condition, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Imply:
+    antecedent: Condition
+    consequent: Condition
+
+
+@dataclass(frozen=True, slots=True)
+class Exists:
+    params: tuple[Parameter, ...]
+    body: Condition
+
+
+@dataclass(frozen=True, slots=True)
+class Forall:
+    params: tuple[Parameter, ...]
+    body: Condition
+
+
+Condition = Atom | Equals | Not | And | Or | Imply | Exists | Forall
+
+TRUE: Condition = And(())
+
+
+# --- effects ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Add:
+    atom: Atom
+
+
+@dataclass(frozen=True, slots=True)
+class Delete:
+    atom: Atom
+
+
+@dataclass(frozen=True, slots=True)
+class Assign:
+    """``(assign (position ?x) ?y)``: the fluent takes the new value, the old one is gone."""
+
+    fluent: FluentTerm
+    value: Term
+
+
+@dataclass(frozen=True, slots=True)
+class When:
+    condition: Condition
+    effects: tuple[Effect, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class ForallEffect:
+    params: tuple[Parameter, ...]
+    effects: tuple[Effect, ...]
+
+
+Effect = Add | Delete | Assign | When | ForallEffect
+
+
+@dataclass(frozen=True, slots=True)
+class Action:
+    """An action schema. ``effects`` is the top-level conjunction, in source order."""
+
+    name: str
+    params: tuple[Parameter, ...]
+    precondition: Condition
+    effects: tuple[Effect, ...]
+
+
+# --- facts and states -------------------------------------------------------------------
+
+
+class Fact(NamedTuple):
+    """A ground atom, or an object-fluent value with the value as last argument."""
+
+    predicate: str
+    args: tuple[str, ...]
+
+    def __str__(self) -> str:
+        return f"({' '.join((self.predicate, *self.args))})"
+
+
+class State:
+    """An immutable world state under the closed-world assumption: the facts that hold.
+
+    Object fluents are facts with the value appended (see the module docstring);
+    :meth:`value` reads one back and :meth:`set_value` replaces it. A state does not know
+    which names are functions, so it cannot stop :meth:`apply` from giving a fluent two
+    values; :meth:`set_value` and the parser never do. Indexes by predicate are built on
+    first use and shared by later queries.
+    """
+
+    __slots__ = ("_by_predicate", "_facts", "_values")
+
+    def __init__(self, facts: Iterable[Fact] = ()) -> None:
+        self._facts = frozenset(facts)
+        self._by_predicate: dict[str, frozenset[Fact]] | None = None
+        self._values: dict[str, dict[tuple[str, ...], str]] = {}
+
+    @property
+    def facts(self) -> frozenset[Fact]:
+        return self._facts
+
+    def holds(self, fact: Fact) -> bool:
+        return fact in self._facts
+
+    def facts_of(self, predicate: str) -> frozenset[Fact]:
+        """All facts of one predicate or function (empty if there are none)."""
+        if self._by_predicate is None:
+            groups: dict[str, set[Fact]] = {}
+            for fact in self._facts:
+                groups.setdefault(fact.predicate, set()).add(fact)
+            self._by_predicate = {name: frozenset(group) for name, group in groups.items()}
+        return self._by_predicate.get(predicate, frozenset())
+
+    def value(self, function: str, args: tuple[str, ...]) -> str | None:
+        """The value of the fluent ``(function *args)``, or None if it is undefined."""
+        values = self._values.get(function)
+        if values is None:
+            values = {fact.args[:-1]: fact.args[-1] for fact in self.facts_of(function)}
+            self._values[function] = values
+        return values.get(tuple(args))
+
+    def apply(self, add: Iterable[Fact], delete: Iterable[Fact]) -> State:
+        """The successor state: deletes first, then adds, so a fact in both stays true."""
+        return State((self._facts - frozenset(delete)) | frozenset(add))
+
+    def with_facts(self, facts: Iterable[Fact]) -> State:
+        return State(self._facts | frozenset(facts))
+
+    def without_facts(self, facts: Iterable[Fact]) -> State:
+        return State(self._facts - frozenset(facts))
+
+    def set_value(self, function: str, args: tuple[str, ...], value: str | None) -> State:
+        """The state where ``(function *args)`` equals ``value`` (undefined if None)."""
+        old = self.value(function, args)
+        delete = () if old is None else (Fact(function, (*args, old)),)
+        add = () if value is None else (Fact(function, (*args, value)),)
+        return self.apply(add, delete)
+
+    def __contains__(self, fact: object) -> bool:
+        return fact in self._facts
+
+    def __iter__(self) -> Iterator[Fact]:
+        return iter(self._facts)
+
+    def __len__(self) -> int:
+        return len(self._facts)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, State) and self._facts == other._facts
+
+    def __hash__(self) -> int:
+        return hash(self._facts)
+
+    def __repr__(self) -> str:
+        return f"State({sorted(self._facts)!r})"
+
+
+# --- domain and problem -----------------------------------------------------------------
+
+
+def _ancestor_closure(types: Mapping[str, TypeDef]) -> dict[str, frozenset[str]]:
+    """Every type's ancestors, itself and ``object`` included; rejects cycles."""
+    closure: dict[str, frozenset[str]] = {}
+    visiting: set[str] = set()
+
+    def visit(name: str) -> frozenset[str]:
+        if name in closure:
+            return closure[name]
+        if name in visiting:
+            raise PddlSemanticError(f"type {name!r} is its own ancestor")
+        if name not in types:
+            raise PddlSemanticError(f"unknown type {name!r}")
+        visiting.add(name)
+        result = frozenset({name, ROOT_TYPE}).union(*(visit(p) for p in types[name].parents))
+        visiting.discard(name)
+        closure[name] = result
+        return result
+
+    for name in types:
+        visit(name)
+    return closure
+
+
+@dataclass(frozen=True, slots=True)
+class Domain:
+    """A planning domain. Mappings are keyed by name and read-only.
+
+    ``types`` always holds ``object``; every other type has at least one parent.
+    """
+
+    name: str
+    requirements: tuple[str, ...]
+    types: Mapping[str, TypeDef]
+    constants: Mapping[str, str]
+    predicates: Mapping[str, Predicate]
+    functions: Mapping[str, Function]
+    actions: Mapping[str, Action]
+    _ancestors: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        types = dict(self.types)
+        types.setdefault(ROOT_TYPE, TypeDef(ROOT_TYPE, ()))
+        for attribute in ("constants", "predicates", "functions", "actions"):
+            object.__setattr__(self, attribute, _frozen(getattr(self, attribute)))
+        object.__setattr__(self, "types", _frozen(types))
+        object.__setattr__(self, "_ancestors", _frozen(_ancestor_closure(types)))
+
+    def ancestors(self, type_name: str) -> frozenset[str]:
+        """The type itself, all its transitive parents, and ``object``."""
+        try:
+            return self._ancestors[type_name]
+        except KeyError:
+            raise PddlSemanticError(f"unknown type {type_name!r}") from None
+
+    def is_subtype(self, type_name: str, parent: str) -> bool:
+        """True if ``type_name`` is ``parent`` or descends from it (reflexive)."""
+        return parent in self.ancestors(type_name)
+
+    def is_function(self, name: str) -> bool:
+        return name in self.functions
+
+
+@dataclass(frozen=True, slots=True)
+class Problem:
+    """A planning problem over ``domain``. ``objects`` maps the problem's own objects to
+    their types; domain constants are not repeated there (see :meth:`all_objects`).
+    ``goal`` is None for a problem file without ``:goal`` (a world description)."""
+
+    name: str
+    domain: Domain
+    objects: Mapping[str, str]
+    init: State
+    goal: Condition | None
+    _all_objects: Mapping[str, str] = field(init=False, repr=False, compare=False)
+    _by_type: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "objects", _frozen(self.objects))
+        everything = {**self.domain.constants, **self.objects}
+        object.__setattr__(self, "_all_objects", _frozen(everything))
+        by_type: dict[str, set[str]] = {name: set() for name in self.domain.types}
+        for obj, type_name in everything.items():
+            for ancestor in self.domain.ancestors(type_name):
+                by_type[ancestor].add(obj)
+        object.__setattr__(
+            self, "_by_type", _frozen({t: frozenset(objs) for t, objs in by_type.items()})
+        )
+
+    def all_objects(self) -> Mapping[str, str]:
+        """Problem objects and domain constants, name -> declared type."""
+        return self._all_objects
+
+    def objects_of_type(self, type_name: str) -> frozenset[str]:
+        """Objects (constants included) whose type is ``type_name`` or any subtype of it."""
+        try:
+            return self._by_type[type_name]
+        except KeyError:
+            raise PddlSemanticError(f"unknown type {type_name!r}") from None
+
+    def type_of(self, obj: str) -> str:
+        try:
+            return self._all_objects[obj]
+        except KeyError:
+            raise PddlSemanticError(f"unknown object {obj!r}") from None
+
+    def with_init(self, init: State) -> Problem:
+        """The same problem from another initial state (e.g. the latest world model)."""
+        return Problem(self.name, self.domain, self.objects, init, self.goal)
+
+    def with_goal(self, goal: Condition | None) -> Problem:
+        return Problem(self.name, self.domain, self.objects, self.init, goal)

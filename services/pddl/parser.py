@@ -1,0 +1,372 @@
+"""Parsing PDDL domain and problem files into the typed model.
+
+Supported: ``:strips``, ``:typing`` (a type may be used before its declaration, may have
+several parents, and a parent that is never declared itself is a child of ``object``),
+``:negative-preconditions``, ``:disjunctive-preconditions``, ``:equality``, quantified
+conditions, ``:conditional-effects`` and ``:object-fluents`` (``assign`` effects, ``=``
+tests, ``(= (f a) v)`` in ``:init``), and ``:constants``. Everything else raises
+:class:`UnsupportedFeatureError`. Every error names ``file:line:column``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from services.pddl.errors import (
+    PddlSemanticError,
+    PddlSyntaxError,
+    UnsupportedFeatureError,
+)
+from services.pddl.formulas import (
+    condition,
+    effects,
+    expect_arity,
+    expect_list,
+    expect_symbol,
+    parameters,
+    typed_list,
+)
+from services.pddl.model import (
+    ROOT_TYPE,
+    TRUE,
+    Action,
+    Domain,
+    Fact,
+    Function,
+    Predicate,
+    Problem,
+    State,
+    TypeDef,
+)
+from services.pddl.sexpr import Node, SList, Symbol, read
+from services.pddl.vocabulary import Vocabulary, known
+
+SUPPORTED_REQUIREMENTS = frozenset(
+    {
+        ":strips",
+        ":typing",
+        ":negative-preconditions",
+        ":disjunctive-preconditions",
+        ":equality",
+        ":existential-preconditions",
+        ":universal-preconditions",
+        ":quantified-preconditions",
+        ":conditional-effects",
+        ":object-fluents",
+        ":adl",
+    }
+)
+_DOMAIN_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions")
+_UNSUPPORTED_SECTIONS = frozenset({":durative-action", ":derived", ":process", ":event"})
+
+
+def load_domain(path: str | Path) -> Domain:
+    path = Path(path)
+    return parse_domain(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+def load_problem(path: str | Path, domain: Domain) -> Problem:
+    path = Path(path)
+    return parse_problem(path.read_text(encoding="utf-8"), domain, filename=str(path))
+
+
+# --- shared -----------------------------------------------------------------------------
+
+
+def _definition(text: str, filename: str, kind: str) -> tuple[Symbol, list[SList]]:
+    """Check ``(define (KIND NAME) SECTION...)`` and return the name and sections."""
+    root = read(text, filename)
+    if root.head() != "define":
+        raise PddlSyntaxError("expected '(define ...)'", root.location)
+    if len(root.items) < 2:
+        raise PddlSyntaxError(f"expected '({kind} NAME)' after 'define'", root.location)
+    header = expect_list(root.items[1], f"'({kind} NAME)'")
+    if header.head() != kind or len(header.items) != 2:
+        raise PddlSyntaxError(f"expected '({kind} NAME)'", header.location)
+    name = expect_symbol(header.items[1], f"a {kind} name")
+    sections = [expect_list(node, "a section such as '(:init ...)'") for node in root.items[2:]]
+    for section in sections:
+        if section.head() is None or not section.head().startswith(":"):
+            raise PddlSyntaxError("expected a section keyword such as ':init'", section.location)
+    return name, sections
+
+
+def _single_sections(
+    sections: list[SList], allowed: tuple[str, ...], repeatable: str | None = None
+) -> tuple[dict[str, SList], list[SList]]:
+    """Split sections into the once-only ones (by keyword) and the repeatable ones."""
+    single: dict[str, SList] = {}
+    repeated: list[SList] = []
+    for section in sections:
+        keyword = section.head()
+        if keyword == repeatable:
+            repeated.append(section)
+        elif keyword in _UNSUPPORTED_SECTIONS:
+            raise UnsupportedFeatureError(f"section {keyword!r} is not supported", section.location)
+        elif keyword not in allowed:
+            expected = ", ".join((*allowed, *([repeatable] if repeatable else [])))
+            raise PddlSyntaxError(
+                f"unknown section {keyword!r} (expected one of {expected})", section.location
+            )
+        elif keyword in single:
+            raise PddlSyntaxError(f"duplicate section {keyword!r}", section.location)
+        else:
+            single[keyword] = section
+    return single, repeated
+
+
+def _requirements(section: SList | None) -> tuple[str, ...]:
+    if section is None:
+        return ()
+    result = []
+    for node in section.items[1:]:
+        symbol = expect_symbol(node, "a requirement")
+        if symbol.text not in SUPPORTED_REQUIREMENTS:
+            raise UnsupportedFeatureError(
+                f"requirement {symbol.text!r} is not supported {known(SUPPORTED_REQUIREMENTS)}",
+                symbol.location,
+            )
+        result.append(symbol.text)
+    return tuple(result)
+
+
+def _typed_objects(
+    section: SList | None, vocabulary: Vocabulary, where: str, taken: dict[str, str]
+) -> dict[str, str]:
+    """Objects or constants: ``a b - t``; a name already in ``taken`` may only recur with
+    the same type (problems often repeat the domain's constants)."""
+    if section is None:
+        return {}
+    result: dict[str, str] = {}
+    for name, type_symbol in typed_list(section.items[1:], "an object name"):
+        if name.text.startswith("?"):
+            raise PddlSyntaxError(
+                f"expected an object name, found variable {name.text!r}", name.location
+            )
+        type_name = type_symbol.text if type_symbol else ROOT_TYPE
+        if type_symbol:
+            vocabulary.check_type(type_name, where, type_symbol.location)
+        previous = result.get(name.text, taken.get(name.text))
+        if name.text in result or (previous is not None and previous != type_name):
+            raise PddlSemanticError(
+                f"{name.text!r} is declared twice {where} (as {previous!r} and {type_name!r})",
+                name.location,
+            )
+        result[name.text] = type_name
+    return result
+
+
+# --- domain -----------------------------------------------------------------------------
+
+
+def parse_domain(text: str, filename: str = "<string>") -> Domain:
+    name, sections = _definition(text, filename, "domain")
+    single, action_nodes = _single_sections(sections, _DOMAIN_SECTIONS, ":action")
+    requirements = _requirements(single.get(":requirements"))
+    types = _types(single.get(":types"))
+    try:
+        bare = Domain(name.text, requirements, types, {}, {}, {}, {})
+    except PddlSemanticError as error:
+        raise PddlSemanticError(error.message, single[":types"].location) from None
+    constants = _typed_objects(single.get(":constants"), Vocabulary(bare, {}), "in :constants", {})
+    vocabulary = Vocabulary(bare, constants)
+    predicates = _declarations(single.get(":predicates"), vocabulary, _predicate, "predicate")
+    functions = _declarations(single.get(":functions"), vocabulary, None, "function")
+    for clash in predicates.keys() & functions.keys():
+        raise PddlSemanticError(
+            f"{clash!r} is declared both as a predicate and as a function",
+            single[":functions"].location,
+        )
+    signature = Domain(name.text, requirements, types, constants, predicates, functions, {})
+    vocabulary = Vocabulary(signature, constants)
+    actions: dict[str, Action] = {}
+    for node in action_nodes:
+        action = _action(node, vocabulary)
+        if action.name in actions:
+            raise PddlSemanticError(f"duplicate action {action.name!r}", node.items[1].location)
+        actions[action.name] = action
+    return Domain(name.text, requirements, types, constants, predicates, functions, actions)
+
+
+def _types(section: SList | None) -> dict[str, TypeDef]:
+    """Collect every ``child - parent`` group; parents accumulate over groups in source
+    order, and ``object`` is dropped as a parent when a type has a more specific one."""
+    parents: dict[str, list[str]] = {}
+    if section is None:
+        return {}
+    for child, parent in typed_list(section.items[1:], "a type name"):
+        if child.text == ROOT_TYPE:
+            raise PddlSemanticError("type 'object' cannot have a parent", child.location)
+        entry = parents.setdefault(child.text, [])
+        parent_name = parent.text if parent else ROOT_TYPE
+        if parent_name not in entry:
+            entry.append(parent_name)
+        if parent_name != ROOT_TYPE:
+            parents.setdefault(parent_name, [])
+    result = {}
+    for type_name, entry in parents.items():
+        specific = [p for p in entry if p != ROOT_TYPE]
+        result[type_name] = TypeDef(type_name, tuple(specific or [ROOT_TYPE]))
+    return result
+
+
+def _predicate(node: SList, vocabulary: Vocabulary, where: str) -> Predicate:
+    name = expect_symbol(node.items[0], "a predicate name") if node.items else None
+    if name is None:
+        raise PddlSyntaxError("empty predicate declaration '()'", node.location)
+    return Predicate(name.text, parameters(SList(node.items[1:], node.location), vocabulary, where))
+
+
+def _declarations(section, vocabulary, make: Callable | None, kind: str) -> dict:
+    """Predicate declarations (``make`` given) or function declarations (``- type``
+    groups after the function heads, like a typed list)."""
+    result: dict = {}
+    if section is None:
+        return result
+    if make is not None:
+        entries = [(expect_list(node, f"a {kind} declaration"), None) for node in section.items[1:]]
+    else:
+        entries = _function_entries(section.items[1:])
+    for node, value_type in entries:
+        where = f"in the declaration of {kind} {node.head()!r}"
+        if make is not None:
+            declaration = make(node, vocabulary, where)
+        else:
+            declaration = _function(node, value_type, vocabulary, where)
+        if declaration.name in result:
+            raise PddlSemanticError(f"duplicate {kind} {declaration.name!r}", node.location)
+        result[declaration.name] = declaration
+    return result
+
+
+def _function_entries(items: tuple[Node, ...]) -> list[tuple[SList, Symbol | None]]:
+    entries: list[tuple[SList, Symbol | None]] = []
+    pending: list[SList] = []
+    index = 0
+    while index < len(items):
+        node = items[index]
+        if isinstance(node, Symbol) and node.text == "-":
+            if index + 1 >= len(items) or not pending:
+                raise PddlSyntaxError(
+                    "'-' must follow function declarations and precede a type", node.location
+                )
+            value_type = items[index + 1]
+            if isinstance(value_type, SList):
+                raise UnsupportedFeatureError(
+                    "'either' types are not supported", value_type.location
+                )
+            entries.extend((p, value_type) for p in pending)
+            pending = []
+            index += 2
+            continue
+        pending.append(expect_list(node, "a function declaration"))
+        index += 1
+    entries.extend((p, None) for p in pending)
+    return entries
+
+
+def _function(
+    node: SList, value_type: Symbol | None, vocabulary: Vocabulary, where: str
+) -> Function:
+    predicate = _predicate(node, vocabulary, where)
+    if value_type is None or value_type.text == "number":
+        raise UnsupportedFeatureError(
+            f"numeric function {predicate.name!r} is not supported (declare '- TYPE')",
+            (value_type or node).location,
+        )
+    vocabulary.check_type(value_type.text, where, value_type.location)
+    return Function(predicate.name, predicate.params, value_type.text)
+
+
+def _action(node: SList, vocabulary: Vocabulary) -> Action:
+    if len(node.items) < 2:
+        raise PddlSyntaxError("expected an action name after ':action'", node.location)
+    name = expect_symbol(node.items[1], "an action name")
+    where = f"in action {name.text!r}"
+    fields: dict[str, Node] = {}
+    rest = node.items[2:]
+    if len(rest) % 2:
+        raise PddlSyntaxError(f"expected ':keyword value' pairs {where}", rest[-1].location)
+    for key_node, value in zip(rest[::2], rest[1::2], strict=True):
+        key = expect_symbol(key_node, "':parameters', ':precondition' or ':effect'")
+        if key.text not in (":parameters", ":precondition", ":effect"):
+            raise PddlSyntaxError(f"unknown action field {key.text!r} {where}", key.location)
+        if key.text in fields:
+            raise PddlSyntaxError(f"duplicate field {key.text!r} {where}", key.location)
+        fields[key.text] = value
+    params = parameters(fields[":parameters"], vocabulary, where) if ":parameters" in fields else ()
+    scope = {p.name: p.type for p in params}
+    precondition = TRUE
+    if ":precondition" in fields:
+        precondition = condition(fields[":precondition"], vocabulary, scope, where)
+    action_effects = (
+        effects(fields[":effect"], vocabulary, scope, where) if ":effect" in fields else ()
+    )
+    return Action(name.text, params, precondition, action_effects)
+
+
+# --- problem ----------------------------------------------------------------------------
+
+
+def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Problem:
+    """Parse a problem over ``domain``; a problem without ``:goal`` gets goal None.
+
+    ``:requirements`` in a problem is checked but not kept (the domain's count).
+    """
+    name, sections = _definition(text, filename, "problem")
+    single, _ = _single_sections(
+        sections, (":domain", ":requirements", ":objects", ":init", ":goal")
+    )
+    _requirements(single.get(":requirements"))
+    domain_section = single.get(":domain")
+    if domain_section is None:
+        raise PddlSyntaxError("missing '(:domain NAME)'", name.location)
+    expect_arity(domain_section, 1, "argument")
+    domain_name = expect_symbol(domain_section.items[1], "a domain name")
+    if domain_name.text != domain.name:
+        raise PddlSemanticError(
+            f"problem is for domain {domain_name.text!r}, not {domain.name!r}", domain_name.location
+        )
+    objects = _typed_objects(
+        single.get(":objects"), Vocabulary(domain, {}), "in :objects", dict(domain.constants)
+    )
+    vocabulary = Vocabulary(domain, {**domain.constants, **objects})
+    init = _init(single.get(":init"), vocabulary)
+    goal = None
+    if ":goal" in single:
+        expect_arity(single[":goal"], 1, "argument")
+        goal = condition(single[":goal"].items[1], vocabulary, {}, "in the goal")
+    return Problem(name.text, domain, objects, init, goal)
+
+
+def _init(section: SList | None, vocabulary: Vocabulary) -> State:
+    """Ground atoms and ``(= (f a...) v)``; a fluent may be given one value only."""
+    if section is None:
+        return State()
+    facts: list[Fact] = []
+    values: dict[tuple[str, tuple[str, ...]], str] = {}
+    for node in section.items[1:]:
+        node = expect_list(node, "an initial fact")
+        if node.head() == "=":
+            equality = condition(node, vocabulary, {}, "in :init")
+            fluent, value = equality.left, equality.right
+            if isinstance(fluent, str):
+                raise PddlSemanticError(
+                    "expected '(= (FUNCTION ARGS) VALUE)' in :init", node.location
+                )
+            key = (fluent.function, fluent.args)
+            if values.get(key, value) != value:
+                raise PddlSemanticError(
+                    f"fluent ({' '.join(key[:1] + key[1])}) is given two values in :init "
+                    f"({values[key]!r} and {value!r})",
+                    node.location,
+                )
+            values[key] = value
+            facts.append(Fact(fluent.function, (*fluent.args, value)))
+        elif node.head() in ("not", "and", "or", "forall", "exists", "imply", None):
+            raise PddlSyntaxError("expected a ground atom or '(= (f a) v)' in :init", node.location)
+        else:
+            atom = condition(node, vocabulary, {}, "in :init")
+            facts.append(Fact(atom.predicate, atom.args))
+    return State(facts)

@@ -1,0 +1,123 @@
+"""The names a formula may use, and the checks that every atom and term must pass.
+
+One :class:`Vocabulary` serves both the parser (which passes the source location of each
+token) and the validation of formulas built in code (which has none), so both report the
+same faults with the same words.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+
+from services.pddl.errors import Location, PddlSemanticError
+from services.pddl.model import Domain, Parameter, Term, is_variable
+
+_SHOWN_NAMES = 8
+
+
+def known(names: Iterable[str]) -> str:
+    """``(known: a, b, ...)``: the first few names in sorted order, for error messages."""
+    ordered = sorted(names)
+    shown = ", ".join(ordered[:_SHOWN_NAMES])
+    more = ", ..." if len(ordered) > _SHOWN_NAMES else ""
+    return f"(known: {shown}{more})" if ordered else "(none declared)"
+
+
+class Vocabulary:
+    """A domain's predicates, functions and types plus the objects in scope.
+
+    ``objects`` maps every usable object name to its type: the domain constants while
+    parsing a domain, constants and problem objects while parsing a problem. Variables are
+    checked against the bindings passed to each call. Only objects are type-checked
+    against parameter types; a variable's declared type is the planner's business.
+    """
+
+    def __init__(self, domain: Domain, objects: Mapping[str, str]) -> None:
+        self.domain = domain
+        self.objects = objects
+
+    def check_type(self, type_name: str, where: str, location: Location | None = None) -> None:
+        if type_name not in self.domain.types:
+            message = f"unknown type {type_name!r} {where} {known(self.domain.types)}"
+            raise PddlSemanticError(message, location)
+
+    def check_atom(
+        self,
+        predicate: str,
+        args: Sequence[Term],
+        variables: Mapping[str, str],
+        where: str,
+        locations: Sequence[Location | None] = (),
+    ) -> None:
+        """``locations`` (optional) holds the head's location then each argument's."""
+        at = _locator(locations)
+        declaration = self.domain.predicates.get(predicate)
+        if declaration is None:
+            if predicate in self.domain.functions:
+                message = (
+                    f"function {predicate!r} used as a predicate {where}; "
+                    f"write (= ({predicate} ...) value)"
+                )
+            else:
+                message = f"unknown predicate {predicate!r} {where} {known(self.domain.predicates)}"
+            raise PddlSemanticError(message, at(0))
+        self._check_args(predicate, declaration.params, args, variables, where, at)
+
+    def check_fluent(
+        self,
+        function: str,
+        args: Sequence[Term],
+        variables: Mapping[str, str],
+        where: str,
+        locations: Sequence[Location | None] = (),
+    ) -> None:
+        at = _locator(locations)
+        declaration = self.domain.functions.get(function)
+        if declaration is None:
+            message = f"unknown function {function!r} {where} {known(self.domain.functions)}"
+            raise PddlSemanticError(message, at(0))
+        self._check_args(function, declaration.params, args, variables, where, at)
+
+    def check_term(
+        self,
+        term: Term,
+        expected_type: str | None,
+        variables: Mapping[str, str],
+        where: str,
+        location: Location | None = None,
+    ) -> None:
+        """A variable must be bound; an object must exist and, if ``expected_type`` is
+        given, be of that type or a subtype."""
+        if is_variable(term):
+            if term not in variables:
+                message = f"undeclared variable {term!r} {where}"
+                if variables:
+                    message += f" {known(variables)}"
+                raise PddlSemanticError(message, location)
+            return
+        object_type = self.objects.get(term)
+        if object_type is None:
+            raise PddlSemanticError(f"unknown object {term!r} {where}", location)
+        if expected_type is not None and not self.domain.is_subtype(object_type, expected_type):
+            message = (
+                f"object {term!r} of type {object_type!r} where {expected_type!r} "
+                f"is expected {where}"
+            )
+            raise PddlSemanticError(message, location)
+
+    def _check_args(self, name, params: Sequence[Parameter], args, variables, where, at) -> None:
+        if len(args) != len(params):
+            message = (
+                f"{name!r} takes {len(params)} argument{'s' if len(params) != 1 else ''}, "
+                f"got {len(args)} {where}"
+            )
+            raise PddlSemanticError(message, at(0))
+        for index, (param, term) in enumerate(zip(params, args, strict=True), start=1):
+            self.check_term(term, param.type, variables, where, at(index))
+
+
+def _locator(locations: Sequence[Location | None]):
+    def at(index: int) -> Location | None:
+        return locations[index] if index < len(locations) else None
+
+    return at
