@@ -14,9 +14,10 @@
 ; and pouring does not use up its source (a bottle or a glass serves more than one pour).
 ; The only consumption is `drink`, which empties the vessel drunk from.
 ;
-; Parameters are ordered so that those named in an action's effects come first; the ones
-; after them (?from of move, ?room of approach, ?b of grasp/arrange/pick/pour, ?v of pick)
-; only say where the action happens and are fixed by the state once the others are chosen.
+; Parameters named in an action's effects come first. The trailing ones (?from of move,
+; ?room of approach, ?b of grasp, arrange, pick and pour, ?v of pick) only say where the
+; action happens, so a goal made from the action's effects leaves them open. `pour` keeps
+; the paper's order from, to, liquid, although ?from is not named in its effect either.
 
 (define (domain household)
   (:requirements :strips :typing :negative-preconditions :equality :object-fluents)
