@@ -1,0 +1,72 @@
+"""Goal menus over the bus and the goals they produce."""
+
+from __future__ import annotations
+
+import msgspec
+
+from schemas.base import Kind, Message, Topic
+
+
+class ArgumentChoice(msgspec.Struct, frozen=True, kw_only=True):
+    """One action argument of a goal: the objects acceptable for it and how they read."""
+
+    objects: tuple[str, ...]
+    formula: str = ""  # the referring expression as text, e.g. "cup(x) ∧ contains(x, water)"
+    words: str = ""  # the same in words, e.g. "a cup with water"
+
+
+class Goal(msgspec.Struct, frozen=True, kw_only=True):
+    """What the user wants. Either an action goal (the effects of `action` for some binding
+    from the argument sets; the planner picks the cheapest), or a raw PDDL goal condition."""
+
+    action: str = ""
+    arguments: tuple[ArgumentChoice, ...] = ()
+    pddl: str = ""  # set for raw goals; for action goals the compiled goal text
+
+
+class MenuEntry(msgspec.Struct, frozen=True, kw_only=True):
+    label: str
+    formula: str
+    objects: tuple[str, ...]
+    kind: str = "refine"  # refine | other | any | back | action
+
+
+class MenuView(Message, frozen=True, kw_only=True):
+    """A session's menu as the user sees it, pushed again when the world changes."""
+
+    session_id: str
+    revision: int  # KB revision the menu was built from
+    title: str  # the current goal reference in words
+    entries: tuple[MenuEntry, ...]
+    complete: bool = False
+    goal: Goal | None = None
+    dropped: tuple[str, ...] = ()  # choices that became impossible after a world change
+
+
+class MenuOpen(Message, frozen=True, kw_only=True, tag=True):
+    session_id: str = ""  # empty: the service assigns one
+
+
+class MenuChoose(Message, frozen=True, kw_only=True, tag=True):
+    session_id: str
+    entry: str  # index or label
+
+
+class MenuBack(Message, frozen=True, kw_only=True, tag=True):
+    session_id: str
+
+
+class MenuClose(Message, frozen=True, kw_only=True, tag=True):
+    session_id: str
+
+
+MenuRequest = MenuOpen | MenuChoose | MenuBack | MenuClose
+
+GOALS_SESSION = Topic(
+    "goals/session",
+    MenuRequest,
+    kind=Kind.QUERYABLE,
+    reply=MenuView,
+    doc="menu sessions: open, choose, back, close",
+)
+GOALS_MENU = Topic("goals/menu/*", MenuView, doc="menu updates, one key per session")

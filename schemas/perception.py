@@ -1,0 +1,29 @@
+"""Object observations: world-frame poses of detected markers."""
+
+from __future__ import annotations
+
+from schemas.base import Message, Topic
+from schemas.camera import Pose
+
+
+class ObjectObservation(Message, frozen=True, kw_only=True):
+    object: str  # the scene's object name for the marker id
+    marker_id: int
+    pose: Pose  # world frame
+    position_sigma_m: float  # 1-sigma position uncertainty
+    reprojection_error_px: float = 0.0
+
+
+class ObjectObservations(Message, frozen=True, kw_only=True):
+    """Everything one frame showed; an object absent here was not seen in that frame."""
+
+    camera: str
+    step: int
+    objects: tuple[ObjectObservation, ...] = ()
+
+
+PERCEPTION_OBJECTS = Topic(
+    "perception/objects",
+    ObjectObservations,
+    doc="world-frame object poses from markers, with uncertainty",
+)

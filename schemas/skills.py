@@ -1,0 +1,47 @@
+"""Skill calls to the robot and their feedback."""
+
+from __future__ import annotations
+
+import enum
+
+from schemas.base import Kind, Message, Topic
+
+
+class SkillCall(Message, frozen=True, kw_only=True):
+    skill_id: str
+    action: str  # the PDDL action the skill implements: approach, grasp, drop, ...
+    args: tuple[str, ...]
+    plan_id: str = ""
+    goal_id: str = ""
+
+
+class SkillAccepted(Message, frozen=True, kw_only=True):
+    skill_id: str
+    step: int  # sim step at which the call will be applied
+
+
+class SkillStatus(enum.Enum):
+    STARTED = "started"
+    PROGRESS = "progress"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+
+
+class SkillEvent(Message, frozen=True, kw_only=True):
+    skill_id: str
+    status: SkillStatus
+    step: int
+    progress: float = 0.0  # 0..1
+    reason: str = ""  # for FAILED: what went wrong, e.g. "cup1 not within gripper reach"
+    action: str = ""
+    args: tuple[str, ...] = ()
+
+
+SIM_SKILL = Topic(
+    "sim/skill",
+    SkillCall,
+    kind=Kind.QUERYABLE,
+    reply=SkillAccepted,
+    doc="skill call -> accepted or typed error",
+)
+SIM_SKILL_EVENTS = Topic("sim/skill/events", SkillEvent, doc="skill lifecycle")

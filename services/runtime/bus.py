@@ -1,0 +1,219 @@
+"""The typed bus: publish/subscribe and request/reply of schema messages.
+
+`Bus` holds everything that does not depend on the transport: encoding, decoding,
+malformed-input handling, typed error replies and the serial dispatcher. Subclasses
+(`ZenohBus`, `MemoryBus`) move bytes.
+
+Rules:
+- Every callback and request handler of one bus runs on that bus's single dispatcher
+  thread, in arrival order, so a service's logic is a sequential function of its inputs.
+  Consequently a handler must not `request` a queryable served by the same bus.
+- A payload that does not decode as the topic's type is logged with key and reason,
+  counted in `malformed`, and, for a request, answered with `ErrorCode.MALFORMED`.
+- A handler raising `ServiceError` replies with that error; any other exception is a bug:
+  it is logged with its trace, answered with `ErrorCode.INTERNAL`, and serving goes on.
+"""
+
+from __future__ import annotations
+
+import abc
+import collections
+import logging
+import queue
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from schemas.base import DEFAULT_NAMESPACE, Topic
+from schemas.errors import ErrorCode, ErrorReply
+from services.runtime.codec import DecodeError, decode, encode
+
+log = logging.getLogger("refplan.bus")
+
+RawCallback = Callable[[str, bytes], None]
+# A raw request handler returns (ok, payload): ok=False means payload is an ErrorReply.
+RawHandler = Callable[[str, bytes], tuple[bool, bytes]]
+LivelinessCallback = Callable[[str, bool], None]
+
+
+class ServiceError(Exception):
+    """Raised by a request handler to reply with a typed error."""
+
+    def __init__(self, code: ErrorCode, detail: str) -> None:
+        super().__init__(f"{code.value}: {detail}")
+        self.code = code
+        self.detail = detail
+
+
+class RequestError(Exception):
+    """A request was answered with an error, or not answered in time."""
+
+    def __init__(self, reply: ErrorReply) -> None:
+        super().__init__(f"{reply.key}: {reply.code.value}: {reply.detail}")
+        self.reply = reply
+
+    @property
+    def code(self) -> ErrorCode:
+        return self.reply.code
+
+
+class Declaration(abc.ABC):
+    """Something declared on the bus (subscription, queryable, token); undeclare to drop it."""
+
+    @abc.abstractmethod
+    def undeclare(self) -> None: ...
+
+
+class Dispatcher:
+    """One worker thread that runs submitted calls in order; `close` drains and joins."""
+
+    def __init__(self, name: str) -> None:
+        self._calls: queue.SimpleQueue[Callable[[], None] | None] = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._run, name=f"dispatch-{name}", daemon=True)
+        self._thread.start()
+
+    def submit(self, call: Callable[[], None]) -> None:
+        self._calls.put(call)
+
+    def _run(self) -> None:
+        while (call := self._calls.get()) is not None:
+            try:
+                call()
+            except Exception:
+                log.exception("callback failed")
+
+    def close(self, timeout_s: float = 5.0) -> None:
+        self._calls.put(None)
+        if threading.current_thread() is not self._thread:
+            self._thread.join(timeout_s)
+
+
+class Bus(abc.ABC):
+    """Typed messaging for one service. Use as a context manager; `close` never hangs."""
+
+    def __init__(self, *, namespace: str = DEFAULT_NAMESPACE, service: str = "") -> None:
+        self.namespace = namespace
+        self.service = service
+        self.malformed: collections.Counter[str] = collections.Counter()
+        self.dispatcher = Dispatcher(service or "bus")
+
+    # -- transport primitives -------------------------------------------------------------
+    @abc.abstractmethod
+    def put_raw(self, key: str, payload: bytes) -> None: ...
+
+    @abc.abstractmethod
+    def subscribe_raw(self, pattern: str, callback: RawCallback) -> Declaration:
+        """Deliver every sample matching `pattern` to `callback` on the dispatcher."""
+
+    @abc.abstractmethod
+    def serve_raw(self, key: str, handler: RawHandler) -> Declaration: ...
+
+    @abc.abstractmethod
+    def request_raw(self, key: str, payload: bytes, timeout_s: float) -> tuple[bool, bytes] | None:
+        """Send a request; (ok, payload) of the first reply, or None if none came in time."""
+
+    @abc.abstractmethod
+    def declare_token(self, key: str) -> Declaration: ...
+
+    @abc.abstractmethod
+    def watch_tokens(self, pattern: str, callback: LivelinessCallback) -> Declaration:
+        """Call back (key, alive) for tokens already present and for each later change."""
+
+    @abc.abstractmethod
+    def _stop_inputs(self) -> None:
+        """Undeclare every subscription, queryable and token of this bus."""
+
+    @abc.abstractmethod
+    def _close_transport(self) -> None: ...
+
+    # -- typed layer ----------------------------------------------------------------------
+    def key(self, topic: Topic, *fill: str) -> str:
+        return topic.key(self.namespace, *fill)
+
+    def publish(self, topic: Topic, message: Any, *fill: str) -> None:
+        self.put_raw(self.key(topic, *fill), encode(message))
+
+    def subscribe(
+        self, topic: Topic, callback: Callable[[Any, str], None], *fill: str
+    ) -> Declaration:
+        """Deliver decoded messages of `topic` to `callback(message, key)`."""
+
+        def on_sample(key: str, payload: bytes) -> None:
+            try:
+                message = decode(payload, topic.type)
+            except DecodeError as error:
+                self._reject(key, str(error))
+                return
+            callback(message, key)
+
+        return self.subscribe_raw(self.key(topic, *fill), on_sample)
+
+    def serve(self, topic: Topic, handler: Callable[[Any, str], Any], *fill: str) -> Declaration:
+        """Answer requests of `topic` with `handler(request, key)` -> reply message."""
+
+        def on_request(key: str, payload: bytes) -> tuple[bool, bytes]:
+            try:
+                request = decode(payload, topic.type)
+            except DecodeError as error:
+                self._reject(key, str(error))
+                return False, self._error(ErrorCode.MALFORMED, str(error), key)
+            try:
+                return True, encode(handler(request, key))
+            except ServiceError as error:
+                return False, self._error(error.code, error.detail, key)
+            except Exception as error:
+                log.exception("%s: request handler failed on %s", self.service, key)
+                return False, self._error(
+                    ErrorCode.INTERNAL, f"{type(error).__name__}: {error}", key
+                )
+
+        return self.serve_raw(self.key(topic, *fill), on_request)
+
+    def request(self, topic: Topic, request: Any, *fill: str, timeout_s: float = 5.0) -> Any:
+        """Send `request`, return the decoded reply, or raise RequestError (typed)."""
+        key = self.key(topic, *fill)
+        answer = self.request_raw(key, encode(request), timeout_s)
+        if answer is None:
+            raise RequestError(
+                ErrorReply(
+                    code=ErrorCode.TIMEOUT, key=key, detail=f"no reply within {timeout_s:g} s"
+                )
+            )
+        ok, payload = answer
+        try:
+            if ok:
+                return decode(payload, topic.reply)
+            raise RequestError(decode(payload, ErrorReply))
+        except DecodeError as error:
+            raise RequestError(
+                ErrorReply(code=ErrorCode.MALFORMED, key=key, detail=f"undecodable reply: {error}")
+            ) from None
+
+    def _error(self, code: ErrorCode, detail: str, key: str) -> bytes:
+        return encode(ErrorReply(code=code, detail=detail, service=self.service, key=key))
+
+    def _reject(self, key: str, reason: str) -> None:
+        self.malformed[key] += 1
+        count = self.malformed[key]
+        # The first few of each key in full, then a reminder every 1000 so a flood of
+        # garbage cannot flood the log.
+        if count <= 10 or count % 1000 == 0:
+            log.warning(
+                "%s: malformed payload #%d on %s: %s",
+                self.service or "bus",
+                count,
+                key,
+                reason[:300],
+            )
+
+    def close(self) -> None:
+        """Stop inputs, finish the calls already queued, then close the transport."""
+        self._stop_inputs()
+        self.dispatcher.close()
+        self._close_transport()
+
+    def __enter__(self) -> Bus:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

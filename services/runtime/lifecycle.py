@@ -1,0 +1,134 @@
+"""The life of a service process: open the bus, declare readiness, stop cleanly.
+
+    def main(ctx: ServiceContext) -> None:
+        ctx.bus.serve(KB_QUERY, handler)
+        ctx.ready()           # liveliness token refplan/<ns>/health/<name>
+        ctx.stop.wait()       # or a loop that checks ctx.stop
+
+    sys.exit(run_service("kb", main))
+
+Rules:
+- SIGTERM and SIGINT set `ctx.stop`; `main` returns; the bus closes (undeclaring every
+  callback first, which a Zenoh session needs to exit).
+- A process never hangs at exit: if it is still alive `EXIT_GRACE_S` after a stop signal,
+  it ends itself with `os._exit`.
+- A service dies with its supervisor: on Linux the kernel sends SIGTERM when the parent
+  dies (PR_SET_PDEATHSIG); a parent that died before that was set is caught by comparing
+  the parent pid with $REFPLAN_SUPERVISOR_PID.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import os
+import signal
+import sys
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from schemas.health import HEALTH
+from schemas.log import LOG, LogLevel, LogRecord
+from services.runtime.bus import Bus, Declaration
+from services.runtime.config import client_config_json, namespace
+
+EXIT_GRACE_S = 3.0
+SUPERVISOR_PID_ENV = "REFPLAN_SUPERVISOR_PID"
+_PR_SET_PDEATHSIG = 1
+
+log = logging.getLogger("refplan.lifecycle")
+
+
+@dataclass
+class ServiceContext:
+    name: str
+    bus: Bus
+    stop: threading.Event = field(default_factory=threading.Event)
+    _token: Declaration | None = None
+
+    def ready(self) -> None:
+        """Declare the liveliness token: the supervisor starts dependants once it sees it."""
+        if self._token is None:
+            self._token = self.bus.declare_token(self.bus.key(HEALTH, self.name))
+            log.info("%s ready", self.name)
+
+
+class BusLogHandler(logging.Handler):
+    """Publishes log records on `log/<service>` so they are recorded with the run."""
+
+    def __init__(self, bus: Bus, service: str) -> None:
+        super().__init__(logging.INFO)
+        self._bus, self._service = bus, service
+
+    def emit(self, record: logging.LogRecord) -> None:
+        level = LogLevel(min(max(record.levelno // 10, 1), 5))
+        message = LogRecord(
+            service=self._service, level=level, message=self.format(record), logger=record.name
+        )
+        try:
+            self._bus.publish(LOG, message, self._service)
+        except Exception:  # the bus may already be closing; the record still went to stderr
+            pass
+
+
+def die_with_parent() -> None:
+    """Ask the kernel for SIGTERM when the supervisor dies; exit if it already has."""
+    expected = os.environ.get(SUPERVISOR_PID_ENV)
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    if expected and os.getppid() != int(expected):
+        os._exit(1)
+
+
+def _arm_exit_deadline() -> None:
+    timer = threading.Timer(EXIT_GRACE_S, lambda: os._exit(1))
+    timer.daemon = True
+    timer.start()
+
+
+def configure_logging(service: str) -> None:
+    logging.basicConfig(
+        level=os.environ.get("REFPLAN_LOG_LEVEL", "INFO"),
+        format=f"%(levelname).1s {service}: %(message)s",
+        stream=sys.stderr,
+    )
+
+
+def run_service(
+    name: str,
+    main: Callable[[ServiceContext], None],
+    *,
+    bus_factory: Callable[[], Bus] | None = None,
+) -> int:
+    """Run `main` as service `name` until a stop signal; return the process exit code."""
+    from services.runtime.zenoh_bus import ZenohBus  # keeps zenoh out of pure-logic imports
+
+    configure_logging(name)
+    die_with_parent()
+    context: ServiceContext | None = None
+
+    def on_signal(signum: int, _frame: object) -> None:
+        if context is not None:
+            context.stop.set()
+        _arm_exit_deadline()
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    make_bus = bus_factory or (
+        lambda: ZenohBus(client_config_json(), namespace=namespace(), service=name)
+    )
+    with make_bus() as bus:
+        handler = BusLogHandler(bus, name)
+        logging.getLogger().addHandler(handler)
+        context = ServiceContext(name=name, bus=bus)
+        try:
+            main(context)
+        except Exception:
+            log.exception("%s failed", name)
+            return 1
+        finally:
+            logging.getLogger().removeHandler(handler)
+            _arm_exit_deadline()
+    return 0
