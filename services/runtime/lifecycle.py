@@ -19,6 +19,7 @@ Rules:
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import logging
 import os
@@ -66,10 +67,9 @@ class BusLogHandler(logging.Handler):
         message = LogRecord(
             service=self._service, level=level, message=self.format(record), logger=record.name
         )
-        try:
+        # The bus may already be closing; the record went to stderr all the same.
+        with contextlib.suppress(Exception):
             self._bus.publish(LOG, message, self._service)
-        except Exception:  # the bus may already be closing; the record still went to stderr
-            pass
 
 
 def die_with_parent() -> None:
@@ -107,11 +107,10 @@ def run_service(
 
     configure_logging(name)
     die_with_parent()
-    context: ServiceContext | None = None
+    stop = threading.Event()
 
     def on_signal(signum: int, _frame: object) -> None:
-        if context is not None:
-            context.stop.set()
+        stop.set()
         _arm_exit_deadline()
 
     signal.signal(signal.SIGTERM, on_signal)
@@ -122,7 +121,7 @@ def run_service(
     with make_bus() as bus:
         handler = BusLogHandler(bus, name)
         logging.getLogger().addHandler(handler)
-        context = ServiceContext(name=name, bus=bus)
+        context = ServiceContext(name=name, bus=bus, stop=stop)
         try:
             main(context)
         except Exception:
