@@ -17,6 +17,7 @@ from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
 from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS
+from schemas.supervisor import SUPERVISOR_STATUS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
 
 TOPICS: tuple[Topic, ...] = (
@@ -36,6 +37,7 @@ TOPICS: tuple[Topic, ...] = (
     PLANNER_PLAN,
     EXECUTOR_GOAL,
     EXECUTOR_EVENTS,
+    SUPERVISOR_STATUS,
     HEALTH,
     LOG,
 )

@@ -11,7 +11,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMANDS: tuple[str, ...] = ("gen",)
+COMMANDS: tuple[str, ...] = ("up", "status", "gen")
 
 
 def build_parser() -> argparse.ArgumentParser:

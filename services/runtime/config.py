@@ -30,9 +30,16 @@ def endpoint(port: int, host: str = "127.0.0.1") -> str:
 
 
 def zenoh_config_json(
-    *, mode: str, connect: list[str] | None = None, listen: list[str] | None = None
+    *,
+    mode: str,
+    connect: list[str] | None = None,
+    listen: list[str] | None = None,
+    connect_timeout_ms: int = -1,
 ) -> str:
-    """JSON5 text of a Zenoh config: explicit endpoints, multicast scouting off."""
+    """JSON5 text of a Zenoh config: explicit endpoints, multicast scouting off.
+
+    A client waits `connect_timeout_ms` for its router (-1: forever, which suits a service
+    started before its router is up; a CLI should give up and say so)."""
     if mode not in ("router", "peer", "client"):
         raise ConfigError(f"zenoh mode must be router, peer or client, got {mode!r}")
     config: dict[str, Any] = {
@@ -42,8 +49,7 @@ def zenoh_config_json(
         "listen": {"endpoints": listen or []},
     }
     if mode == "client":
-        # A client keeps retrying its router instead of failing the process at start-up.
-        config["connect"]["timeout_ms"] = -1
+        config["connect"]["timeout_ms"] = connect_timeout_ms
     return json.dumps(config)
 
 

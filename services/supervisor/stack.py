@@ -1,0 +1,97 @@
+"""Stack files: which services a system runs, how to start them, in which order.
+
+A stack is TOML (`deploy/stacks/<name>.toml`):
+
+    name = "foundation"
+    [[services]]
+    name = "recorder"
+    command = ["{python}", "-m", "services.recorder", "--dir", "{recordings}", "--name", "{stack}"]
+    [[services]]
+    name = "kb"
+    command = ["{python}", "-m", "services.kb", "--domain", "{root}/domains/household/domain.pddl"]
+    after = ["recorder"]
+
+Placeholders in commands: `{python}` (this interpreter), `{root}` (the repository),
+`{recordings}`, `{stack}`, `{run_id}`. Unknown keys, unknown dependencies, duplicate names
+and dependency cycles are errors that name the file and the value.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import msgspec
+
+from services.runtime.config import ConfigError, load_toml
+
+
+class ServiceSpec(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    name: str
+    command: list[str]
+    after: list[str] = []
+    ready_timeout_s: float = 60.0  # from process start to its liveliness token
+    restart: bool = True
+    env: dict[str, str] = {}
+
+
+class Stack(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    name: str
+    services: list[ServiceSpec]
+    stop_grace_s: float = 5.0  # SIGTERM, then SIGKILL after this long
+
+
+def load_stack(path: Path) -> Stack:
+    stack = load_toml(path, Stack)
+    check_stack(stack, str(path))
+    return stack
+
+
+def check_stack(stack: Stack, where: str) -> None:
+    names = [s.name for s in stack.services]
+    for name in names:
+        if names.count(name) > 1:
+            raise ConfigError(f"{where}: service {name!r} is defined {names.count(name)} times")
+    for service in stack.services:
+        if not service.command:
+            raise ConfigError(f"{where}: service {service.name!r} has an empty command")
+        for dependency in service.after:
+            if dependency not in names:
+                raise ConfigError(
+                    f"{where}: service {service.name!r} runs after unknown "
+                    f"service {dependency!r} (known: {', '.join(names)})"
+                )
+    start_order(stack, where)
+
+
+def start_order(stack: Stack, where: str = "stack") -> list[ServiceSpec]:
+    """Services in dependency order; ties keep file order (so the order is deterministic)."""
+    by_name = {s.name: s for s in stack.services}
+    ordered: list[ServiceSpec] = []
+    state: dict[str, str] = {}
+
+    def visit(name: str, path: tuple[str, ...]) -> None:
+        if state.get(name) == "done":
+            return
+        if state.get(name) == "visiting":
+            cycle = " -> ".join((*path[path.index(name) :], name))
+            raise ConfigError(f"{where}: dependency cycle {cycle}")
+        state[name] = "visiting"
+        for dependency in by_name[name].after:
+            visit(dependency, (*path, name))
+        state[name] = "done"
+        ordered.append(by_name[name])
+
+    for service in stack.services:
+        visit(service.name, ())
+    return ordered
+
+
+def expand(command: list[str], values: dict[str, str]) -> list[str]:
+    """Fill `{placeholder}`s; an unknown placeholder is an error naming it."""
+    try:
+        return [part.format_map(values) for part in command]
+    except KeyError as error:
+        raise ConfigError(
+            f"unknown placeholder {{{error.args[0]}}} in command {command!r} "
+            f"(known: {', '.join(sorted(values))})"
+        ) from None
