@@ -1,0 +1,312 @@
+"""A domain's vocabulary: how its types, symbols and objects read, and how menus score.
+
+The file is TOML (read with :mod:`tomllib`); every table and key is optional, unknown
+keys are rejected with the file and the key path named. Layout::
+
+    [menu]
+    max_entries = 12      # a partition with more entries than this is never offered
+    nesting = 2           # how deep object descriptions nest ("on the shelf in the pantry")
+
+    [weights]             # a partition's score is weight * Shannon entropy (bits)
+    identity = 10.0       # partitions listing individually named objects
+    type = 1.0            # partitions by subtype
+    relation = 1.0        # partitions by a predicate or fluent not listed below
+    nested = 1.0          # factor on relation partitions grouped by the value's attributes
+    [weights.symbols]     # per predicate or function
+    in = 5.0
+
+    [defaults]
+    named = true          # objects are individual references unless their type says not
+
+    [types.glass]
+    noun = "glass"        # default: the name with '-' and '_' read as spaces
+    plural = "glasses"    # default: the noun + "s" (or "es" after s, x, z, ch, sh)
+    named = false         # objects of this type are referred to by their name
+
+    [objects.omnirob]
+    words = "the robot"   # an object with words is always an individual reference
+
+    [symbols.position]    # a predicate or function; a fluent's value is its last argument
+    phrases = ["on {1}", "with {0} on it"]   # one per argument position, for x there;
+                                             # {i} is argument i in words
+    adjective = false     # the position-0 phrase goes before the noun ("the red cup")
+
+With no file, :meth:`Vocabulary.default` gives the same defaults: names split into words,
+every object an individual reference, all weights 1, generic phrases.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+from services.goals.errors import VocabularyError
+from services.pddl.model import Domain
+
+_TOP_KEYS = frozenset({"menu", "weights", "defaults", "types", "objects", "symbols"})
+_MENU_KEYS = {"max_entries": int, "nesting": int}
+_WEIGHT_KEYS = {"identity": float, "type": float, "relation": float, "nested": float}
+_TYPE_KEYS = {"noun": str, "plural": str, "named": bool}
+_OBJECT_KEYS = {"words": str}
+_SYMBOL_KEYS = {"phrases": list, "adjective": bool}
+_PLACEHOLDER = re.compile(r"\{(\d+)\}")
+
+
+def words_of(name: str) -> str:
+    """A PDDL name read as words: ``red-wine`` and ``couch_table`` become ``red wine``,
+    ``couch table``."""
+    return " ".join(part for part in re.split(r"[-_]+", name) if part)
+
+
+def plural_of(noun: str) -> str:
+    if noun.endswith(("s", "x", "z", "ch", "sh")):
+        return noun + "es"
+    if noun.endswith("y") and len(noun) > 1 and noun[-2] not in "aeiou":
+        return noun[:-1] + "ies"
+    return noun + "s"
+
+
+@dataclass(frozen=True, slots=True)
+class Weights:
+    """Multipliers on partition entropy; see the module docstring."""
+
+    identity: float = 1.0
+    type: float = 1.0
+    relation: float = 1.0
+    nested: float = 1.0
+    symbols: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+
+    def of_symbol(self, symbol: str) -> float:
+        return self.symbols.get(symbol, self.relation)
+
+
+@dataclass(frozen=True, slots=True)
+class TypeWords:
+    noun: str | None = None
+    plural: str | None = None
+    named: bool | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class SymbolWords:
+    phrases: tuple[str, ...] | None = None
+    adjective: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Vocabulary:
+    """How one domain reads (see the module docstring for the file layout)."""
+
+    max_entries: int = 12
+    nesting: int = 2
+    weights: Weights = field(default_factory=Weights)
+    named_by_default: bool = True
+    types: Mapping[str, TypeWords] = field(default_factory=lambda: MappingProxyType({}))
+    objects: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    symbols: Mapping[str, SymbolWords] = field(default_factory=lambda: MappingProxyType({}))
+
+    @classmethod
+    def default(cls) -> Vocabulary:
+        return cls()
+
+    # --- reading -----------------------------------------------------------------------
+
+    def noun(self, type_name: str) -> str:
+        words = self.types.get(type_name)
+        return words.noun if words and words.noun else words_of(type_name)
+
+    def plural(self, type_name: str) -> str:
+        words = self.types.get(type_name)
+        return words.plural if words and words.plural else plural_of(self.noun(type_name))
+
+    def object_words(self, name: str) -> str:
+        return self.objects.get(name) or words_of(name)
+
+    def is_named(self, name: str, domain: Domain, declared_type: str) -> bool:
+        """Whether an object is an individual reference: it has words of its own, or the
+        nearest type on its ancestor chain that says ``named`` decides (the declared type
+        first, then parents breadth first), else the file's default."""
+        if name in self.objects:
+            return True
+        frontier = [declared_type]
+        seen: set[str] = set()
+        while frontier:
+            for type_name in frontier:
+                words = self.types.get(type_name)
+                if words is not None and words.named is not None:
+                    return words.named
+            seen.update(frontier)
+            frontier = sorted(
+                {p for t in frontier for p in domain.types[t].parents} - seen
+            )
+        return self.named_by_default
+
+    def phrase(self, symbol: str, position: int, arity: int, is_function: bool) -> str:
+        """The template for ``x`` at ``position`` of ``symbol``; ``{i}`` marks argument i."""
+        words = self.symbols.get(symbol)
+        if words is not None and words.phrases is not None and position < len(words.phrases):
+            return words.phrases[position]
+        return default_phrase(words_of(symbol), position, arity, is_function)
+
+    def is_adjective(self, symbol: str, position: int) -> bool:
+        words = self.symbols.get(symbol)
+        return position == 0 and words is not None and words.adjective
+
+    # --- loading -----------------------------------------------------------------------
+
+    @classmethod
+    def load(cls, path: str | Path, domain: Domain | None = None) -> Vocabulary:
+        """Read and validate a vocabulary file; with ``domain``, every type, object-less
+        symbol name and phrase arity is checked against it too."""
+        path = Path(path)
+        file = str(path)
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError as error:
+            raise VocabularyError(file, "(file)", f"not valid TOML: {error}") from None
+        except OSError as error:
+            raise VocabularyError(file, "(file)", f"cannot read: {error.strerror}") from None
+        return cls.from_mapping(data, file, domain)
+
+    @classmethod
+    def from_mapping(
+        cls, data: Mapping[str, Any], file: str = "<vocabulary>", domain: Domain | None = None
+    ) -> Vocabulary:
+        _reject_unknown(data, _TOP_KEYS, file, "")
+        menu = _table(data, "menu", file)
+        _check_keys(menu, _MENU_KEYS, file, "menu")
+        for key in menu:
+            if menu[key] < 1:
+                raise VocabularyError(file, f"menu.{key}", f"must be at least 1, got {menu[key]}")
+        weights_table = _table(data, "weights", file)
+        _reject_unknown(weights_table, {*_WEIGHT_KEYS, "symbols"}, file, "weights")
+        _check_keys({k: v for k, v in weights_table.items() if k != "symbols"},
+                    _WEIGHT_KEYS, file, "weights")
+        symbol_weights = _table(weights_table, "symbols", file, "weights.")
+        for key, value in symbol_weights.items():
+            _expect(value, float, file, f"weights.symbols.{key}")
+        for key, value in (*weights_table.items(), *symbol_weights.items()):
+            if key != "symbols" and float(value) <= 0:
+                raise VocabularyError(file, f"weights.{key}", f"must be positive, got {value}")
+        defaults = _table(data, "defaults", file)
+        _check_keys(defaults, {"named": bool}, file, "defaults")
+
+        types: dict[str, TypeWords] = {}
+        for name, table in _table(data, "types", file).items():
+            key = f"types.{name}"
+            _expect(table, dict, file, key)
+            _check_keys(table, _TYPE_KEYS, file, key)
+            if domain is not None and name not in domain.types:
+                raise VocabularyError(file, key, f"the domain has no type {name!r}")
+            types[name] = TypeWords(table.get("noun"), table.get("plural"), table.get("named"))
+
+        objects: dict[str, str] = {}
+        for name, table in _table(data, "objects", file).items():
+            key = f"objects.{name}"
+            _expect(table, dict, file, key)
+            _check_keys(table, _OBJECT_KEYS, file, key)
+            if "words" not in table:
+                raise VocabularyError(file, key, "missing 'words'")
+            objects[name] = table["words"]
+
+        symbols: dict[str, SymbolWords] = {}
+        for name, table in _table(data, "symbols", file).items():
+            key = f"symbols.{name}"
+            _expect(table, dict, file, key)
+            _check_keys(table, _SYMBOL_KEYS, file, key)
+            phrases = table.get("phrases")
+            if phrases is not None:
+                phrases = _phrases(phrases, file, f"{key}.phrases", _arity(domain, name, file, key))
+            symbols[name] = SymbolWords(phrases, table.get("adjective", False))
+
+        return cls(
+            max_entries=menu.get("max_entries", 12),
+            nesting=menu.get("nesting", 2),
+            weights=Weights(
+                **{k: float(v) for k, v in weights_table.items() if k != "symbols"},
+                symbols=MappingProxyType({k: float(v) for k, v in symbol_weights.items()}),
+            ),
+            named_by_default=defaults.get("named", True),
+            types=MappingProxyType(types),
+            objects=MappingProxyType(objects),
+            symbols=MappingProxyType(symbols),
+        )
+
+
+def default_phrase(symbol_words: str, position: int, arity: int, is_function: bool) -> str:
+    """Generic phrases: ``with colored {1}`` for a fluent's subject, ``that is the
+    colored of {0}`` for its value, ``that is {p}`` for a unary predicate, and
+    ``{p} {others}`` / ``that {others} {p}`` for other predicates."""
+    others = [f"{{{i}}}" for i in range(arity) if i != position]
+    if is_function and arity == 2:
+        return f"with {symbol_words} {{1}}" if position == 0 else f"that is the {symbol_words} of {{0}}"
+    if arity == 1:
+        return f"that is {symbol_words}"
+    if position == 0:
+        return f"{symbol_words} {' and '.join(others)}"
+    return f"that {' and '.join(others)} {symbol_words}"
+
+
+def _arity(domain: Domain | None, symbol: str, file: str, key: str) -> int | None:
+    if domain is None:
+        return None
+    if symbol in domain.predicates:
+        return domain.predicates[symbol].arity
+    if symbol in domain.functions:
+        return domain.functions[symbol].arity + 1
+    raise VocabularyError(file, key, f"the domain has no predicate or function {symbol!r}")
+
+
+def _phrases(value: Any, file: str, key: str, arity: int | None) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(p, str) for p in value):
+        raise VocabularyError(file, key, f"expected a list of strings, got {value!r}")
+    if arity is not None and len(value) != arity:
+        raise VocabularyError(
+            file, key, f"needs one phrase per argument position ({arity}), got {len(value)}"
+        )
+    for position, phrase in enumerate(value):
+        for match in _PLACEHOLDER.finditer(phrase):
+            index = int(match.group(1))
+            if index == position or (arity is not None and index >= arity):
+                raise VocabularyError(
+                    file, f"{key}[{position}]",
+                    f"placeholder {{{index}}} in {phrase!r} is not another argument position",
+                )
+    return tuple(value)
+
+
+def _table(data: Mapping[str, Any], name: str, file: str, prefix: str = "") -> dict[str, Any]:
+    value = data.get(name, {})
+    _expect(value, dict, file, prefix + name)
+    return value
+
+
+def _expect(value: Any, kind: type, file: str, key: str) -> None:
+    ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        ok = True
+    if not ok:
+        raise VocabularyError(file, key, f"expected {kind.__name__}, got {value!r}")
+
+
+def _reject_unknown(data: Mapping[str, Any], allowed: frozenset[str] | set[str], file: str,
+                    where: str) -> None:
+    for key in data:
+        if key not in allowed:
+            path = f"{where}.{key}" if where else key
+            raise VocabularyError(
+                file, path, f"unknown key (allowed: {', '.join(sorted(allowed))})"
+            )
+
+
+def _check_keys(table: Mapping[str, Any], schema: Mapping[str, type], file: str,
+                where: str) -> None:
+    _reject_unknown(table, set(schema), file, where)
+    for key, kind in schema.items():
+        if key in table:
+            _expect(table[key], kind, file, f"{where}.{key}")
