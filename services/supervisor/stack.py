@@ -64,26 +64,30 @@ def check_stack(stack: Stack, where: str) -> None:
 
 
 def start_order(stack: Stack, where: str = "stack") -> list[ServiceSpec]:
-    """Services in dependency order; ties keep file order (so the order is deterministic)."""
-    by_name = {s.name: s for s in stack.services}
+    """Services in dependency order: repeatedly the first service in file order whose
+    dependencies have all started (so the order is deterministic and reads like the file)."""
+    pending = list(stack.services)
+    started: set[str] = set()
     ordered: list[ServiceSpec] = []
-    state: dict[str, str] = {}
-
-    def visit(name: str, path: tuple[str, ...]) -> None:
-        if state.get(name) == "done":
-            return
-        if state.get(name) == "visiting":
-            cycle = " -> ".join((*path[path.index(name) :], name))
-            raise ConfigError(f"{where}: dependency cycle {cycle}")
-        state[name] = "visiting"
-        for dependency in by_name[name].after:
-            visit(dependency, (*path, name))
-        state[name] = "done"
-        ordered.append(by_name[name])
-
-    for service in stack.services:
-        visit(service.name, ())
+    while pending:
+        ready = next((s for s in pending if started.issuperset(s.after)), None)
+        if ready is None:
+            raise ConfigError(f"{where}: dependency cycle {_find_cycle(pending)}")
+        pending.remove(ready)
+        started.add(ready.name)
+        ordered.append(ready)
     return ordered
+
+
+def _find_cycle(pending: list[ServiceSpec]) -> str:
+    """A cycle among services that can never start, as `a -> b -> a`."""
+    by_name = {s.name: s for s in pending}
+    path = [pending[0].name]
+    while True:
+        following = next(d for d in by_name[path[-1]].after if d in by_name)
+        if following in path:
+            return " -> ".join([*path[path.index(following) :], following])
+        path.append(following)
 
 
 def expand(command: list[str], values: dict[str, str]) -> list[str]:

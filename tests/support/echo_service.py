@@ -7,9 +7,9 @@ import sys
 
 from schemas.base import Kind, Topic
 from schemas.clock import Clock
+from schemas.errors import ErrorCode
 from services.runtime.bus import ServiceError
 from services.runtime.lifecycle import ServiceContext, run_service
-from schemas.errors import ErrorCode
 
 ECHO = Topic("test/echo/*", Clock, kind=Kind.QUERYABLE, reply=Clock)
 TICKS = Topic("test/ticks/*", Clock)

@@ -1,0 +1,195 @@
+"""`refplan up` end to end: readiness, status, restart after SIGKILL, clean stops, no orphans."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import psutil
+import pytest
+
+from tests.support.net import free_port
+from tests.support.waiting import wait_for
+
+pytestmark = pytest.mark.integration
+
+STACK = """
+name = "echo-stack"
+[[services]]
+name = "alpha"
+command = ["{python}", "-m", "tests.support.echo_service", "alpha"]
+[[services]]
+name = "beta"
+command = ["{python}", "-m", "tests.support.echo_service", "beta"]
+after = ["alpha"]
+"""
+
+
+class Up:
+    def __init__(self, tmp_path: Path) -> None:
+        self.port = free_port()
+        stack = tmp_path / "stack.toml"
+        stack.write_text(STACK)
+        self.log = (tmp_path / "up.log").open("w+")
+        self.process = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "services.cli.main",
+                "up",
+                "--stack",
+                str(stack),
+                "--port",
+                str(self.port),
+                "--recordings",
+                str(tmp_path / "recordings"),
+            ],
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+        )
+
+    def status(self) -> dict | None:  # type: ignore[type-arg]
+        result = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "services.cli.main",
+                "status",
+                "--port",
+                str(self.port),
+                "--json",
+                "--timeout",
+                "2",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
+        return json.loads(result.stdout) if result.returncode == 0 else None
+
+    def services(self) -> dict[str, dict]:  # type: ignore[type-arg]
+        status = self.status()
+        return {s["name"]: s for s in status["services"]} if status else {}
+
+    def all_ready(self) -> bool:
+        services = self.services()
+        return len(services) == 2 and all(s["state"] == "ready" for s in services.values())
+
+    def children(self) -> list[psutil.Process]:
+        return [
+            p
+            for p in psutil.process_iter(["cmdline"])
+            if "tests.support.echo_service" in " ".join(p.info["cmdline"] or [])
+            and os.environ.get("PYTEST_XDIST_WORKER") is None
+            and str(self.port) in _env_router(p)
+        ]
+
+
+def _env_router(process: psutil.Process) -> str:
+    try:
+        return process.environ().get("REFPLAN_ROUTER", "")
+    except psutil.Error:
+        return ""
+
+
+@pytest.fixture
+def up(tmp_path: Path) -> Iterator[Up]:
+    running = Up(tmp_path)
+    try:
+        yield running
+    finally:
+        if running.process.poll() is None:
+            running.process.kill()
+        running.process.wait()
+        for child in running.children():
+            child.kill()
+        running.log.close()
+
+
+def test_up_status_restart_and_clean_stop(up: Up) -> None:
+    wait_for(up.all_ready, 30, "both services ready")
+    beta = up.services()["beta"]
+    assert beta["pid"] > 0 and beta["restarts"] == 0
+
+    os.kill(beta["pid"], signal.SIGKILL)
+    wait_for(
+        lambda: up.services().get("beta", {}).get("restarts") == 1 and up.all_ready(),
+        5,
+        "beta restarted and healthy within 5 s",
+    )
+    assert up.services()["beta"]["last_exit_code"] == -signal.SIGKILL
+
+    pids = [s["pid"] for s in up.services().values()]
+    up.process.send_signal(signal.SIGTERM)
+    assert up.process.wait(10) == 0
+    assert not any(
+        psutil.pid_exists(pid) and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+        for pid in pids
+    )
+    up.log.seek(0)
+    text = up.log.read()
+    assert text.index("beta stopped") < text.index("alpha stopped"), "reverse order"
+
+
+def test_no_orphans_after_the_supervisor_is_killed(up: Up) -> None:
+    wait_for(up.all_ready, 30, "both services ready")
+    pids = [s["pid"] for s in up.services().values()]
+    up.process.kill()
+    up.process.wait()
+    wait_for(
+        lambda: not any(psutil.pid_exists(pid) for pid in pids),
+        5,
+        "every service to exit after the supervisor's SIGKILL",
+    )
+
+
+def test_a_service_that_cannot_start_fails_start_up_with_its_name(tmp_path: Path) -> None:
+    stack = tmp_path / "bad.toml"
+    stack.write_text(
+        'name = "bad"\n[[services]]\nname = "broken"\n'
+        'command = ["{python}", "-c", "raise SystemExit(3)"]\n'
+    )
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "services.cli.main",
+            "up",
+            "--stack",
+            str(stack),
+            "--port",
+            str(free_port()),
+            "--recordings",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 1
+    assert "service 'broken' exited with code 3 before it was ready" in result.stderr
+
+
+def test_status_without_a_running_stack_says_so() -> None:
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "services.cli.main",
+            "status",
+            "--port",
+            str(free_port()),
+            "--timeout",
+            "0.5",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert result.returncode == 1
+    assert "is `refplan up` running?" in result.stdout
