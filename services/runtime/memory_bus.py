@@ -8,6 +8,7 @@ first matching queryable on its own dispatcher, tokens are seen by watchers.
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import threading
 from collections.abc import Callable
 
@@ -64,7 +65,7 @@ class MemoryBus(Bus):
                 (bus, cb) for pattern, bus, cb in self.network.subscribers if matches(pattern, key)
             ]
         for bus, callback in targets:
-            bus.dispatcher.submit(lambda cb=callback: cb(key, payload))
+            bus.dispatcher.submit(functools.partial(callback, key, payload))
 
     def subscribe_raw(self, pattern: str, callback: RawCallback) -> Declaration:
         return self._register(self.network.subscribers, (pattern, self, callback))
@@ -108,7 +109,7 @@ class MemoryBus(Bus):
             watchers = [(b, cb) for p, b, cb in self.network.watchers if matches(p, key)]
         if (before == 0) != (after == 0):
             for bus, callback in watchers:
-                bus.dispatcher.submit(lambda cb=callback: cb(key, after > 0))
+                bus.dispatcher.submit(functools.partial(callback, key, after > 0))
 
     def watch_tokens(self, pattern: str, callback: LivelinessCallback) -> Declaration:
         with self.network.lock:
@@ -116,7 +117,7 @@ class MemoryBus(Bus):
                 k for k, n in self.network.tokens.items() if n > 0 and matches(pattern, k)
             )
         for key in alive:
-            self.dispatcher.submit(lambda k=key: callback(k, True))
+            self.dispatcher.submit(functools.partial(callback, key, True))
         return self._register(self.network.watchers, (pattern, self, callback))
 
     def _stop_inputs(self) -> None:

@@ -72,7 +72,7 @@ class ZenohBus(Bus):
                     query.reply(key, reply)
                 else:
                     query.reply_err(reply)
-                query.drop()  # finalise now: the querier need not wait for its timeout
+                query.drop()  # type: ignore[no-untyped-call]  # finalise now: the querier need not wait for its timeout
 
             submit(answer)
 
@@ -120,7 +120,7 @@ class ZenohBus(Bus):
     def _close_transport(self) -> None:
         if not self._closed:
             self._closed = True
-            self.session.close()
+            self.session.close()  # type: ignore[no-untyped-call]
 
 
 __all__ = ["ZenohBus"]
