@@ -1,0 +1,249 @@
+"""The delete relaxation of a domain as lifted rules over atoms.
+
+A :class:`Body` is the relaxed, conjunctive part of a condition: positive atoms that must
+be reachable (object-fluent tests ``(= (f x) v)`` become atoms ``f(x, v)``), typed
+variables, and the negative tests that can be decided without search. A :class:`Rule`
+derives one effect atom from a body. Relaxing a condition keeps every instance that
+satisfies it (an over-approximation):
+
+* ``Or``, ``Imply`` and ``Forall`` are dropped (treated as true), unless an ``Or`` has one
+  part;
+* ``Not`` is kept only when it is static: an inequality ``(not (= ?x ?y))``, or a negated
+  atom or fluent test whose predicate or function no action ever changes; other negations
+  are dropped;
+* positive ``(= ?x ?y)`` / ``(= ?x c)`` unify their sides;
+* ``Exists`` variables become extra, renamed variables of the body.
+
+Delete effects are ignored; an ``assign`` adds its new value; a conditional effect adds its
+atom under the action's body plus the relaxed condition; ``forall`` effect variables are
+further body variables.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from itertools import count
+
+from services.pddl.model import (
+    Action,
+    Add,
+    And,
+    Assign,
+    Atom,
+    Condition,
+    Delete,
+    Domain,
+    Effect,
+    Equals,
+    Exists,
+    FluentTerm,
+    ForallEffect,
+    Not,
+    Or,
+    Parameter,
+    Term,
+    When,
+    is_variable,
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Pattern:
+    """An atom over terms, fluent values appended: ``(position ?t ?b)``."""
+
+    predicate: str
+    terms: tuple[Term, ...]
+
+    def variables(self) -> tuple[str, ...]:
+        """Distinct variables in order of first occurrence."""
+        return tuple(dict.fromkeys(t for t in self.terms if is_variable(t)))
+
+
+@dataclass(frozen=True, slots=True)
+class Body:
+    """A relaxed condition. ``types`` lists each variable's required types (a unified
+    variable may carry several). ``absent`` atoms must not hold in the initial state
+    (their predicates are static); ``distinct`` pairs must differ. A variable unified with
+    a constant leaves its type as a ``(constant, type)`` pair to check. ``satisfiable`` is
+    False when unification or a static test already failed."""
+
+    atoms: tuple[Pattern, ...]
+    types: Mapping[str, tuple[str, ...]]
+    absent: tuple[Pattern, ...] = ()
+    distinct: tuple[tuple[Term, Term], ...] = ()
+    constant_types: tuple[tuple[str, str], ...] = ()
+    satisfiable: bool = True
+
+    def variables(self) -> tuple[str, ...]:
+        return tuple(self.types)
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    """``head`` is reachable for every assignment that satisfies ``body``."""
+
+    action: str
+    head: Pattern
+    body: Body
+
+
+def changed_names(domain: Domain) -> frozenset[str]:
+    """Predicates and functions that some effect adds, deletes or assigns; the others are
+    static, so their initial facts are all the facts they will ever have."""
+    names: set[str] = set()
+
+    def visit(effects: tuple[Effect, ...]) -> None:
+        for effect in effects:
+            match effect:
+                case Add(atom) | Delete(atom):
+                    names.add(atom.predicate)
+                case Assign(fluent, _):
+                    names.add(fluent.function)
+                case When(_, inner) | ForallEffect(_, inner):
+                    visit(inner)
+
+    for action in domain.actions.values():
+        visit(action.effects)
+    return frozenset(names)
+
+
+class _Collector:
+    """Accumulates the parts of one body while walking a condition."""
+
+    def __init__(self, static: frozenset[str], fresh: count) -> None:
+        self.static = static
+        self.fresh = fresh
+        self.atoms: list[Pattern] = []
+        self.types: dict[str, list[str]] = {}
+        self.absent: list[Pattern] = []
+        self.distinct: list[tuple[Term, Term]] = []
+        self.equal: list[tuple[Term, Term]] = []
+
+    def declare(self, params: tuple[Parameter, ...], renaming: dict[str, str]) -> dict[str, str]:
+        """Declare quantified variables under fresh names; returns the extended renaming."""
+        renaming = dict(renaming)
+        for param in params:
+            name = f"{param.name}#{next(self.fresh)}"
+            renaming[param.name] = name
+            self.types[name] = [param.type]
+        return renaming
+
+    def walk(self, condition: Condition, renaming: dict[str, str]) -> None:
+        def rename(terms: tuple[Term, ...]) -> tuple[Term, ...]:
+            return tuple(renaming.get(t, t) for t in terms)
+
+        match condition:
+            case Atom(predicate, args):
+                self.atoms.append(Pattern(predicate, rename(args)))
+            case Equals(FluentTerm(function, args), value):
+                self.atoms.append(Pattern(function, rename((*args, value))))
+            case Equals(left, right):
+                self.equal.append(rename((left, right)))
+            case Not(Atom(predicate, args)) if predicate in self.static:
+                self.absent.append(Pattern(predicate, rename(args)))
+            case Not(Equals(FluentTerm(function, args), value)) if function in self.static:
+                self.absent.append(Pattern(function, rename((*args, value))))
+            case Not(Equals(str() as left, str() as right)):
+                self.distinct.append(rename((left, right)))
+            case And(parts) | Or((_,) as parts):
+                for part in parts:
+                    self.walk(part, renaming)
+            case Exists(params, body):
+                self.walk(body, self.declare(params, renaming))
+            case _:
+                pass  # Or, Imply, Forall and dynamic negations: relaxed to true
+
+    def body(self) -> tuple[Body, dict[str, Term]]:
+        """The body with equalities unified away, and the substitution that did it."""
+        substitution: dict[str, Term] = {}
+
+        def resolve(term: Term) -> Term:
+            while term in substitution:
+                term = substitution[term]
+            return term
+
+        satisfiable = True
+        for left, right in self.equal:
+            left, right = resolve(left), resolve(right)
+            if left == right:
+                continue
+            if is_variable(left):
+                substitution[left] = right
+            elif is_variable(right):
+                substitution[right] = left
+            else:
+                satisfiable = False
+
+        def apply(pattern: Pattern) -> Pattern:
+            return Pattern(pattern.predicate, tuple(resolve(t) for t in pattern.terms))
+
+        types: dict[str, list[str]] = {}
+        constant_types: list[tuple[str, str]] = []
+        for variable, required in self.types.items():
+            target = resolve(variable)
+            if is_variable(target):
+                types.setdefault(target, []).extend(required)
+            else:
+                constant_types.extend((target, t) for t in required)
+        distinct = []
+        for left, right in self.distinct:
+            left, right = resolve(left), resolve(right)
+            if left == right:
+                satisfiable = False
+            elif is_variable(left) or is_variable(right):
+                distinct.append((left, right))
+        body = Body(
+            atoms=tuple(dict.fromkeys(apply(p) for p in self.atoms)),
+            types={v: tuple(dict.fromkeys(ts)) for v, ts in types.items()},
+            absent=tuple(apply(p) for p in self.absent),
+            distinct=tuple(distinct),
+            constant_types=tuple(dict.fromkeys(constant_types)),
+            satisfiable=satisfiable,
+        )
+        return body, {v: resolve(v) for v in self.types}
+
+
+def relax_condition(
+    condition: Condition,
+    params: tuple[Parameter, ...],
+    static: frozenset[str],
+    fresh: count | None = None,
+) -> tuple[Body, dict[str, Term]]:
+    """Relax ``condition`` with ``params`` free. Returns the body and where each
+    parameter ended up after unification (itself, another variable, or a constant)."""
+    collector = _Collector(static, fresh or count())
+    for param in params:
+        collector.types[param.name] = [param.type]
+    collector.walk(condition, {})
+    body, substitution = collector.body()
+    return body, {p.name: substitution[p.name] for p in params}
+
+
+def action_rules(action: Action, static: frozenset[str]) -> list[Rule]:
+    """One rule per add or assign effect of ``action``, nested ones included."""
+    rules: list[Rule] = []
+    fresh = count()
+
+    def visit(effects: tuple[Effect, ...], condition: Condition, params: tuple[Parameter, ...]):
+        for effect in effects:
+            match effect:
+                case Add(Atom(predicate, args)):
+                    emit(Pattern(predicate, args), condition, params)
+                case Assign(FluentTerm(function, args), value):
+                    emit(Pattern(function, (*args, value)), condition, params)
+                case When(guard, inner):
+                    visit(inner, And((condition, guard)), params)
+                case ForallEffect(inner_params, inner):
+                    visit(inner, condition, params + inner_params)
+                case Delete():
+                    pass  # the delete relaxation
+
+    def emit(head: Pattern, condition: Condition, params: tuple[Parameter, ...]) -> None:
+        body, placement = relax_condition(condition, params, static, fresh)
+        if body.satisfiable:
+            terms = tuple(placement.get(t, t) for t in head.terms)
+            rules.append(Rule(action.name, replace(head, terms=terms), body))
+
+    visit(action.effects, action.precondition, action.params)
+    return rules
