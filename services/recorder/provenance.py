@@ -1,0 +1,105 @@
+"""The metadata records a recording starts with: what ran, from which code, configured how.
+
+Each record is a flat `dict[str, str]` (MCAP metadata), written before the first message so
+a recording cut short by a crash still has it. The wall-clock start time appears here and
+nowhere else: it names the run for people and decides nothing.
+"""
+
+from __future__ import annotations
+
+import datetime
+import importlib.metadata
+import platform
+import re
+import subprocess
+from collections.abc import Mapping
+from pathlib import Path
+
+RUN_METADATA = "refplan.run"
+PACKAGES_METADATA = "refplan.packages"
+CONFIG_METADATA = "refplan.config"
+
+PROJECT_DISTRIBUTION = "refplan"
+REPO_ROOT = Path(__file__).resolve().parents[2]
+UNKNOWN = "unknown"
+_GIT_TIMEOUT_S = 5.0
+_REQUIREMENT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+def git_commit(repo: Path = REPO_ROOT) -> str:
+    """`git rev-parse HEAD` of `repo`, suffixed `+dirty` if tracked files changed; "unknown"
+    when there is no git or no repository."""
+    head = _git(repo, "rev-parse", "HEAD")
+    if head is None:
+        return UNKNOWN
+    changes = _git(repo, "status", "--porcelain", "--untracked-files=no")
+    return f"{head}+dirty" if changes else head
+
+
+def _git(repo: Path, *args: str) -> str | None:
+    try:
+        done = subprocess.run(
+            ["git", "-C", str(repo), *args],
+            capture_output=True,
+            text=True,
+            timeout=_GIT_TIMEOUT_S,
+            check=False,
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return done.stdout.strip() if done.returncode == 0 else None
+
+
+def package_versions(distribution: str = PROJECT_DISTRIBUTION) -> dict[str, str]:
+    """Installed versions of `distribution` and of its runtime requirements (extras left
+    out); "unknown" for one that is not installed."""
+    try:
+        requirements = importlib.metadata.requires(distribution) or []
+    except importlib.metadata.PackageNotFoundError:
+        return {distribution: UNKNOWN}
+    names = [distribution]
+    for requirement in requirements:
+        match = _REQUIREMENT_NAME.match(requirement)
+        if match and "extra ==" not in requirement:
+            names.append(match.group(0))
+    return {name: installed_version(name) for name in names}
+
+
+def installed_version(name: str) -> str:
+    """The installed version of distribution `name`, or "unknown"."""
+    try:
+        return importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:
+        return UNKNOWN
+
+
+def _run_record(
+    *, run_id: str, stack: str, namespace: str, started_at: datetime.datetime
+) -> dict[str, str]:
+    return {
+        "run_id": run_id,
+        "stack": stack,
+        "namespace": namespace,
+        "git_commit": git_commit(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "started_at_utc": started_at.astimezone(datetime.UTC).isoformat(timespec="seconds"),
+    }
+
+
+def metadata_records(
+    *,
+    run_id: str,
+    stack: str,
+    namespace: str,
+    started_at: datetime.datetime,
+    config: Mapping[str, str],
+) -> dict[str, dict[str, str]]:
+    """Every metadata record of a run, by record name."""
+    return {
+        RUN_METADATA: _run_record(
+            run_id=run_id, stack=stack, namespace=namespace, started_at=started_at
+        ),
+        PACKAGES_METADATA: package_versions(),
+        CONFIG_METADATA: dict(config),
+    }
