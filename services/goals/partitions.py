@@ -22,7 +22,7 @@ Score
     identity weight, the type weight, the symbol's relation weight, times ``nested`` for
     nested partitions. Partitions with more entries than ``max_entries`` are not offered,
     unless no partition fits, then the one with the fewest entries is (a long menu beats
-    no way to tell objects apart). Ties go to fewer entries, then to the kind order
+    no way to tell objects apart); ``other`` counts as an entry. Ties go to fewer entries, then to the kind order
     (identity, type, relation, nested), then to the feature name: nothing depends on set
     iteration order.
 
@@ -80,7 +80,8 @@ class Option:
 
     @property
     def entry_count(self) -> int:
-        return len(self.sizes)
+        """Menu lines the partition needs: its entries plus ``other`` if non-empty."""
+        return len(self.sizes) + (self.other > 0)
 
     def rank(self) -> tuple[float, int, int, str]:
         return (-self.score, self.entry_count, int(self.kind), self.key)

@@ -1,0 +1,157 @@
+"""A formulated goal and its compilation to a PDDL goal that leaves the binding open.
+
+An :class:`ActionGoal` is an action with a set of acceptable objects per parameter. It
+asks for the action's positive top-level effects (adds and assigned values) to hold for
+*some* binding from those sets, and lets the planner pick the cheapest one:
+
+    (exists (?t - transportable ?f - furniture)
+      (and (choice-drop-t ?t) (choice-drop-f ?f)
+           (arm-empty omnirob) (= (position ?t) ?f)))
+
+Rules
+    - A parameter with one acceptable object is replaced by it (no variable, no choice).
+    - A parameter whose set is every object of its type needs no choice predicate.
+    - Otherwise the helper predicate ``choice-<action>-<param>`` holds for exactly the
+      objects of the set: :attr:`CompiledGoal.facts` must be added to the initial state
+      and :attr:`CompiledGoal.predicates` to the domain.
+    - Parameters the effects never mention do not appear in the goal; delete effects,
+      conditional and universal effects are not part of it (a goal says what becomes
+      true, and a delete's opposite may be another action's precondition).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from services.pddl.model import (
+    Action,
+    Add,
+    And,
+    Assign,
+    Atom,
+    Condition,
+    Equals,
+    Exists,
+    Fact,
+    FluentTerm,
+    Not,
+    Parameter,
+    Predicate,
+    Problem,
+    is_variable,
+)
+
+
+@dataclass(frozen=True, slots=True)
+class GoalArgument:
+    """One parameter of a goal: its acceptable objects and how they were referred to."""
+
+    parameter: str
+    type_name: str
+    objects: tuple[str, ...]
+    formula: str
+    words: str
+    open: bool = False  # never refined: the effects do not mention the parameter
+
+
+@dataclass(frozen=True, slots=True)
+class CompiledGoal:
+    condition: Condition
+    predicates: tuple[Predicate, ...]
+    facts: tuple[Fact, ...]
+
+    @property
+    def pddl(self) -> str:
+        return condition_text(self.condition)
+
+
+@dataclass(frozen=True, slots=True)
+class ActionGoal:
+    action: str
+    arguments: tuple[GoalArgument, ...]
+    compiled: CompiledGoal
+    binding_count: int
+    bindings: tuple[tuple[str, ...], ...] | None  # None when there are too many to list
+
+    @property
+    def pddl(self) -> str:
+        return self.compiled.pddl
+
+
+def choice_predicate(action: str, parameter: str) -> str:
+    return f"choice-{action}-{parameter.lstrip('?')}"
+
+
+def compile_goal(problem: Problem, action: Action, sets: Sequence[Sequence[str]]) -> CompiledGoal:
+    """The goal condition for ``action`` with ``sets[i]`` acceptable for parameter i."""
+    substitution: dict[str, str] = {}
+    variables: list[Parameter] = []
+    choices: list[Atom] = []
+    predicates: list[Predicate] = []
+    facts: list[Fact] = []
+    mentioned = effect_parameters(action)
+    for param, objects in zip(action.params, sets, strict=True):
+        if param.name not in mentioned:
+            continue
+        ordered = tuple(sorted(objects))
+        if len(ordered) == 1:
+            substitution[param.name] = ordered[0]
+            continue
+        variables.append(param)
+        if frozenset(ordered) == problem.objects_of_type(param.type):
+            continue
+        name = choice_predicate(action.name, param.name)
+        choices.append(Atom(name, (param.name,)))
+        predicates.append(Predicate(name, (Parameter("?o", param.type),)))
+        facts.extend(Fact(name, (o,)) for o in ordered)
+
+    def term(t: str) -> str:
+        return substitution.get(t, t) if is_variable(t) else t
+
+    parts: list[Condition] = list(choices)
+    for effect in action.effects:
+        match effect:
+            case Add(atom):
+                parts.append(Atom(atom.predicate, tuple(term(a) for a in atom.args)))
+            case Assign(fluent, value):
+                parts.append(Equals(FluentTerm(fluent.function,
+                                               tuple(term(a) for a in fluent.args)), term(value)))
+    body: Condition = parts[0] if len(parts) == 1 else And(tuple(parts))
+    condition = Exists(tuple(variables), body) if variables else body
+    return CompiledGoal(condition, tuple(predicates), tuple(facts))
+
+
+def effect_parameters(action: Action) -> frozenset[str]:
+    """The parameters the action's positive top-level effects mention."""
+    names: set[str] = set()
+    for effect in action.effects:
+        match effect:
+            case Add(atom):
+                names.update(atom.args)
+            case Assign(fluent, value):
+                names.update((*fluent.args, value))
+    return frozenset(n for n in names if is_variable(n))
+
+
+def condition_text(condition: Condition) -> str:
+    """PDDL text of a goal condition (atoms, fluent tests, and, not, exists)."""
+    match condition:
+        case Atom(predicate, args):
+            return f"({' '.join((predicate, *args))})"
+        case Equals(left, right):
+            return f"(= {_term_text(left)} {_term_text(right)})"
+        case And(parts):
+            return f"(and {' '.join(condition_text(p) for p in parts)})"
+        case Not(body):
+            return f"(not {condition_text(body)})"
+        case Exists(params, body):
+            declared = " ".join(f"{p.name} - {p.type}" for p in params)
+            return f"(exists ({declared}) {condition_text(body)})"
+    raise TypeError(f"goal conditions have no {type(condition).__name__}: {condition!r}")
+
+
+def _term_text(term: str | FluentTerm) -> str:
+    if isinstance(term, FluentTerm):
+        return f"({' '.join((term.function, *term.args))})"
+    return term
