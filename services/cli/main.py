@@ -11,7 +11,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMANDS: tuple[str, ...] = ("up", "status", "gen")
+COMMANDS: tuple[str, ...] = ("up", "status", "gen", "inspect")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -31,7 +31,7 @@ TORN_RECORD_ERRORS = (McapError, ValueError, struct.error, zstandard.ZstdError)
 
 
 class Completeness(enum.Enum):
-    FINISHED = "finished"  # footer present: written to the end by `finish()`
+    FINISHED = "finished"  # footer and closing magic present: `finish()` ran
     RECOVERED = "recovered"  # no footer: read up to the last complete record
 
 
@@ -94,19 +94,27 @@ class RecordingScan:
         self.size_bytes = check_mcap(path)
         self.channels: dict[int, RecordedChannel] = {}
         self.metadata: dict[str, dict[str, str]] = {}
-        self.completeness = Completeness.RECOVERED
+        self._completeness: Completeness | None = None  # known once read to its end
         self.valid_bytes = 0  # the file up to here was read; the rest was torn or missing
         self.stop_reason = ""
+
+    @property
+    def completeness(self) -> Completeness:
+        if self._completeness is None:
+            raise RuntimeError(f"{self.path}: read messages() to the end first")
+        return self._completeness
 
     def messages(self) -> Iterator[RecordedMessage]:
         """Every readable message in file order (sort by `log_time_ns` for replay)."""
         schemas: dict[int, Schema] = {}
+        footer_seen = ended = False
         with self.path.open("rb") as stream:
             records = StreamReader(stream, validate_crcs=True).records
             while True:
                 try:
                     record = next(records)
                 except StopIteration:
+                    ended = True
                     break
                 except TORN_RECORD_ERRORS as error:
                     self.stop_reason = _describe(error)
@@ -132,11 +140,14 @@ class RecordingScan:
                     case Metadata():
                         self.metadata[record.name] = dict(record.metadata)
                     case Footer():
-                        self.completeness = Completeness.FINISHED
+                        footer_seen = True
                     case _:
                         pass
-        if self.completeness is Completeness.RECOVERED and not self.stop_reason:
-            self.stop_reason = "file ends without a footer"
+        if footer_seen and ended:  # the reader also checked the closing magic
+            self._completeness = Completeness.FINISHED
+        else:
+            self._completeness = Completeness.RECOVERED
+            self.stop_reason = self.stop_reason or "file ends without a footer"
 
     def read_all(self) -> list[RecordedMessage]:
         return list(self.messages())
