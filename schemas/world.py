@@ -61,13 +61,14 @@ class StateQuery(Message, frozen=True, kw_only=True):
 
 class StateUpdate(Message, frozen=True, kw_only=True):
     """A validated update: applied whole or not at all. `base_revision` (if not -1) must be
-    the current revision, so concurrent writers cannot overwrite each other unknowingly."""
+    the current revision, so concurrent writers cannot overwrite each other unknowingly.
+    Adding a fluent's value replaces its old one. Whether the change was expected is the
+    kb's judgement (against the running skill's effects), not the writer's."""
 
     add: tuple[Fact, ...] = ()
     remove: tuple[Fact, ...] = ()
     cause: DeltaCause = DeltaCause.UPDATE
     skill_id: str = ""
-    expected: bool = False
     base_revision: int = -1
     source: str = ""
 

@@ -47,6 +47,11 @@ class ServiceContext:
     bus: Bus
     stop: threading.Event = field(default_factory=threading.Event)
     _token: Declaration | None = None
+    _at_close: list[Callable[[], None]] = field(default_factory=list)
+
+    def at_close(self, release: Callable[[], None]) -> None:
+        """Run `release` after the bus has closed, when no handler can run any more."""
+        self._at_close.append(release)
 
     def ready(self) -> None:
         """Declare the liveliness token: the supervisor starts dependants once it sees it."""
@@ -118,6 +123,7 @@ def run_service(
     make_bus = bus_factory or (
         lambda: ZenohBus(client_config_json(), namespace=namespace(), service=name)
     )
+    code = 0
     with make_bus() as bus:
         handler = BusLogHandler(bus, name)
         logging.getLogger().addHandler(handler)
@@ -126,8 +132,10 @@ def run_service(
             main(context)
         except Exception:
             log.exception("%s failed", name)
-            return 1
+            code = 1
         finally:
             logging.getLogger().removeHandler(handler)
             _arm_exit_deadline()
-    return 0
+    for release in reversed(context._at_close):
+        release()
+    return code

@@ -1,0 +1,81 @@
+"""`python -m services.kb`: the knowledge base service."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from services.kb.journal import Journal
+from services.kb.knowledge import KnowledgeBase
+from services.kb.regions import load_region_map
+from services.kb.service import KbService, resume
+from services.pddl import PddlError, load_domain, load_problem
+from services.runtime.config import ConfigError
+from services.runtime.lifecycle import ServiceContext, run_service
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.kb",
+        description="The knowledge base: world state from a PDDL problem, revisions, typed "
+        "deltas, validated updates, placements from perception.",
+    )
+    parser.add_argument("--domain", type=Path, required=True, help="domain.pddl")
+    parser.add_argument("--problem", type=Path, required=True, help="the initial problem")
+    parser.add_argument(
+        "--regions",
+        type=Path,
+        help="region map (TOML) turning observed "
+        "poses into placement facts; without it, observations are ignored",
+    )
+    parser.add_argument(
+        "--run-dir",
+        type=Path,
+        help="the run's folder: the kb keeps its "
+        "journal and snapshots in <run-dir>/kb and resumes from them",
+    )
+    parser.add_argument(
+        "--snapshot-every",
+        type=int,
+        default=50,
+        metavar="N",
+        help="write a snapshot every N revisions (default: %(default)s)",
+    )
+    parser.add_argument("--name", default="kb", help="service name (default: %(default)s)")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    try:
+        domain = load_domain(args.domain)
+        problem = load_problem(args.problem, domain)
+        region_map = load_region_map(args.regions) if args.regions else None
+    except (PddlError, ConfigError) as error:
+        print(f"kb: error: {error}", file=sys.stderr)
+        return 2
+
+    def serve(ctx: ServiceContext) -> None:
+        kb = KnowledgeBase(domain, problem)
+        journal = Journal(args.run_dir / "kb", args.snapshot_every) if args.run_dir else None
+        if journal is not None:
+            ctx.at_close(journal.close)
+            kb = resume(kb, journal)
+        service = KbService(
+            ctx.bus,
+            kb,
+            journal=journal,
+            region_map=region_map,
+            run_id=os.environ.get("REFPLAN_RUN_ID", ""),
+        )
+        service.start()
+        ctx.ready()
+        ctx.stop.wait()
+
+    return run_service(args.name, serve)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
