@@ -20,7 +20,7 @@ from functools import reduce
 
 from services.pddl.fixpoint import saturate
 from services.pddl.instances import ActionInstances
-from services.pddl.model import ROOT_TYPE, Fact, Problem, State
+from services.pddl.model import ROOT_TYPE, Fact, Problem, State, is_variable
 from services.pddl.relations import Args, Relations
 from services.pddl.relaxation import Body, action_rules, changed_names, relax_condition
 
@@ -48,7 +48,13 @@ class Reachability:
             if self._constants_typed(rule.body)
         ]
         guarded = [(rule, self._guards(rule.body)) for rule in rules]
-        self._reached = saturate(guarded, self._initial, sorted(self._objects))
+        declared = self._declared_types(guarded)
+
+        def typed(predicate: str, position: int, allowed: Set[str]) -> bool:
+            types = declared.get(predicate)
+            return types is not None and problem.objects_of_type(types[position]) <= allowed
+
+        self._reached = saturate(guarded, self._initial, sorted(self._objects), typed)
         self._instances: dict[str, ActionInstances] = {}
 
     # --- atoms ----------------------------------------------------------------------
@@ -117,6 +123,26 @@ class Reachability:
 
     def _guards(self, body: Body) -> dict[str, frozenset[str] | None]:
         return {variable: self._domain(types) for variable, types in body.types.items()}
+
+    def _declared_types(self, guarded) -> dict[str, tuple[str, ...]]:
+        """Argument types of each predicate and function (value type last) whose atoms
+        are sure to respect them: the initial ones do (the parser checks them), derived
+        ones do if every effect on the name writes objects of the declared types."""
+        domain = self.problem.domain
+        declared = {p.name: tuple(x.type for x in p.params) for p in domain.predicates.values()}
+        for function in domain.functions.values():
+            declared[function.name] = (*(x.type for x in function.params), function.value_type)
+        for rule, guards in guarded:
+            types = declared.get(rule.head.predicate)
+            if types is None:
+                continue
+            for term, required in zip(rule.head.terms, types, strict=True):
+                objects = self.problem.objects_of_type(required)
+                values = guards.get(term) if is_variable(term) else {term}
+                if required != ROOT_TYPE and (values is None or not values <= objects):
+                    del declared[rule.head.predicate]
+                    break
+        return declared
 
     def _constants_typed(self, body: Body) -> bool:
         domain = self.problem.domain
