@@ -54,5 +54,5 @@ def test_region_map_errors_name_file_and_value(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="confirm_frames must be >= 1, got 0"):
         load_region_map(path)
     path.write_text('[[regions]]\nbase = "a"\nmin = [0,0,0]\n')
-    with pytest.raises(ConfigError, match="bad.toml"):
+    with pytest.raises(ConfigError, match=r"bad\.toml"):
         load_region_map(path)
