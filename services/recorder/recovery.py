@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import zstandard
-from mcap.exceptions import McapError
+from mcap.exceptions import EndOfFile, McapError
 from mcap.opcode import Opcode
 from mcap.reader import FOOTER_SIZE
 from mcap.records import Channel, Footer, Message, Metadata, Schema
@@ -116,8 +116,12 @@ class RecordingScan:
                 except StopIteration:
                     ended = True
                     break
+                except EndOfFile:
+                    if stream.tell() > self.valid_bytes:  # else: ends between records
+                        self.stop_reason = f"torn record at byte {self.valid_bytes}"
+                    break
                 except TORN_RECORD_ERRORS as error:
-                    self.stop_reason = _describe(error)
+                    self.stop_reason = f"{_describe(error)} at byte {self.valid_bytes}"
                     break
                 # A chunk's records come out only once the whole chunk has been read.
                 self.valid_bytes = stream.tell()
@@ -147,7 +151,7 @@ class RecordingScan:
             self._completeness = Completeness.FINISHED
         else:
             self._completeness = Completeness.RECOVERED
-            self.stop_reason = self.stop_reason or "file ends without a footer"
+            self.stop_reason = self.stop_reason or "file ends after a complete record, no footer"
 
     def read_all(self) -> list[RecordedMessage]:
         return list(self.messages())
@@ -168,4 +172,4 @@ def _channel(record: Channel, schema: Schema | None) -> RecordedChannel:
 
 def _describe(error: Exception) -> str:
     detail = str(error)
-    return f"torn record ({type(error).__name__}{': ' + detail if detail else ''})"
+    return f"torn or corrupt record ({type(error).__name__}{': ' + detail if detail else ''})"

@@ -79,8 +79,8 @@ def record(ctx: ServiceContext, config: RecorderConfig) -> None:
     dispatcher = ctx.bus.dispatcher
     pattern = recording_pattern(ctx.bus.namespace)
     subscription = ctx.bus.subscribe_raw(pattern, recording.write)
-    ctx.ready()
     log.info("recording %s to %s", pattern, config.path)
+    ctx.ready()
     while not ctx.stop.wait(config.flush_period_s):
         dispatcher.submit(recording.flush)
     subscription.undeclare()

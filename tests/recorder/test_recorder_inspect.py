@@ -9,8 +9,7 @@ import pytest
 
 from services.cli.inspect import format_seconds
 from services.cli.main import main
-from tests.recorder.messages import DT_NS, UNKNOWN_KEY, sample_run
-from tests.recorder.test_recorder_writer import record_over_memory_bus
+from tests.recorder.runs import DT_NS, UNKNOWN_KEY, record_over_memory_bus, sample_run
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,7 @@ import pytest
 from services.recorder.errors import RecordingReadError
 from services.recorder.recovery import Completeness, RecordingScan
 from services.recorder.writer import RunWriter
-from tests.recorder.messages import sample_run
-from tests.recorder.test_recorder_writer import METADATA, record_over_memory_bus
+from tests.recorder.runs import METADATA, record_over_memory_bus, sample_run
 
 CHUNK_SIZE_BYTES = 512
 

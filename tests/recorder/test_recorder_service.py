@@ -11,7 +11,7 @@ from services.recorder.recovery import Completeness, RecordingScan
 from services.recorder.service import SERVICE_NAME, RecorderConfig, record
 from services.runtime.lifecycle import ServiceContext
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
-from tests.recorder.messages import NAMESPACE
+from tests.recorder.runs import NAMESPACE
 from tests.support.waiting import wait_for
 
 

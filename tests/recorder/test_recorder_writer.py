@@ -17,28 +17,17 @@ from schemas.catalogue import TOPICS
 from services.recorder.channels import JSON_ENCODING, RAW_ENCODING, channel_for
 from services.recorder.errors import RecorderError
 from services.recorder.payload import PayloadKind
-from services.recorder.provenance import RUN_METADATA, UNKNOWN, package_versions
-from services.recorder.service import recording_pattern
+from services.recorder.provenance import UNKNOWN, package_versions
 from services.recorder.wellknown import COMPRESSED_IMAGE_SCHEMA, FOXGLOVE_COMPRESSED_IMAGE
 from services.recorder.writer import RunWriter
-from services.runtime.memory_bus import MemoryBus, MemoryNetwork
-from tests.recorder.messages import GARBAGE, NAMESPACE, UNKNOWN_KEY, Sent, sample_run
-from tests.support.waiting import wait_for
-
-METADATA = {RUN_METADATA: {"run_id": "test-run", "stack": "test"}}
-
-
-def record_over_memory_bus(path: Path, sent: list[Sent], chunk_size_bytes: int = 1024) -> None:
-    network = MemoryNetwork()
-    writer = RunWriter.create(path, metadata=METADATA, chunk_size_bytes=chunk_size_bytes)
-    recorder = MemoryBus(network, namespace=NAMESPACE, service="recorder")
-    recorder.subscribe_raw(recording_pattern(NAMESPACE), writer.write)
-    with MemoryBus(network, namespace=NAMESPACE, service="sim") as sim:
-        for message in sent:
-            sim.put_raw(message.key, message.payload)
-    wait_for(lambda: writer.message_count == len(sent), 5, "every message to be written")
-    recorder.close()
-    writer.finish()
+from tests.recorder.runs import (
+    GARBAGE,
+    METADATA,
+    NAMESPACE,
+    UNKNOWN_KEY,
+    record_over_memory_bus,
+    sample_run,
+)
 
 
 @pytest.fixture(scope="module")
