@@ -66,10 +66,9 @@ def format_summary(summary: RecordingSummary) -> str:
             f"sim time:  {format_seconds(first)} s .. {format_seconds(last)} s "
             f"(log_time {first} .. {last} ns)"
         )
-    count = len(summary.channels)
-    lines.append(
-        f"messages:  {summary.message_count} on {count} channel{'' if count == 1 else 's'}"
-    )
+    channels = len(summary.channels)
+    plural = "" if channels == 1 else "s"
+    lines.append(f"messages:  {summary.message_count} on {channels} channel{plural}")
     if summary.channels:
         rows = [("count", "encoding", "schema", "topic")]
         rows += [

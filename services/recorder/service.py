@@ -47,18 +47,30 @@ def recording_pattern(namespace: str) -> str:
 
 
 class _Recording:
-    """The writer and the first failure of any call on it (dispatcher thread only)."""
+    """The writer as the dispatcher thread drives it; keeps the first failure."""
 
     def __init__(self, writer: RunWriter, stop: threading.Event) -> None:
         self.writer = writer
         self.failure: Exception | None = None
+        self.finished = threading.Event()
         self._stop = stop
 
     def write(self, key: str, payload: bytes) -> None:
-        self._guarded(lambda: self.writer.write(key, payload))
+        # A sample already in flight when the subscription was undeclared may come after
+        # the finish: the run is over, so it is dropped.
+        if not self.writer.finished:
+            self._guarded(lambda: self.writer.write(key, payload))
 
     def flush(self) -> None:
         self._guarded(self.writer.flush)
+
+    def finish(self) -> None:
+        try:
+            self.writer.finish()
+        except OSError as error:
+            self.failure = self.failure or error
+        finally:
+            self.finished.set()
 
     def _guarded(self, call: Callable[[], None]) -> None:
         if self.failure is not None:
@@ -84,22 +96,9 @@ def record(ctx: ServiceContext, config: RecorderConfig) -> None:
     while not ctx.stop.wait(config.flush_period_s):
         dispatcher.submit(recording.flush)
     subscription.undeclare()
-
-    finished = threading.Event()
-    outcome: list[Exception] = []
-
-    def finish() -> None:
-        try:
-            writer.finish()
-        except OSError as error:
-            outcome.append(error)
-        finished.set()
-
-    dispatcher.submit(finish)
-    if not finished.wait(FINISH_TIMEOUT_S):
+    dispatcher.submit(recording.finish)
+    if not recording.finished.wait(FINISH_TIMEOUT_S):
         raise RecorderError(f"{config.path}: not finished within {FINISH_TIMEOUT_S:g} s")
     if recording.failure is not None:
-        raise RecorderError(f"{config.path}: recording stopped: {recording.failure}")
-    if outcome:
-        raise RecorderError(f"{config.path}: cannot finish: {outcome[0]}")
+        raise RecorderError(f"{config.path}: recording failed: {recording.failure}")
     log.info("finished %s: %d messages", config.path, writer.message_count)
