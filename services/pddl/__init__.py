@@ -32,8 +32,28 @@ States
     ``facts_of(name)``, ``value(function, args)``, ``set_value(function, args, v)``,
     ``apply(add, delete)`` (a fact in both ends up true), ``with_facts``,
     ``without_facts``, iteration, ``len``, ``in``.
+
+Writing (``services.pddl.writer``)
+    ``write_domain(domain)``, ``write_problem(problem)``, ``write_condition(c)``:
+    faithful text, ``parse(write(x)) == x``.
+
+Relaxed reachability (``services.pddl.reachability``)
+    ``relaxed_reachability(problem, state=None) -> Reachability`` with ``holds(fact)``,
+    ``args_of(name)``, ``facts()``, ``fact_count()``, and, for goal menus,
+    ``candidates(action, index, chosen)``, ``has_instance(action, chosen)``,
+    ``instance_count(action, chosen, limit=None)``; ``chosen`` has one entry per action
+    parameter, a set of allowed objects or None. An over-approximation: every truly
+    reachable fact and action instance is included.
+
+Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
+    ``compile_task(domain, problem, goal=None, extra_facts=(), extra_predicates=())
+    -> CompiledTask`` (``domain_text``, ``problem_text``, ``decode(line) -> PlanStep``);
+    ``run_fast_downward(task, search=DEFAULT_SEARCH, time_limit_s=60.0) -> PlanResult``
+    (``outcome: PlanOutcome``, ``steps: tuple[PlanStep(action, args), ...]``, ``cost``,
+    ``exit_code``, ``output_tail``).
 """
 
+from services.pddl.compile import CompiledTask, PlanStep, compile_task
 from services.pddl.errors import (
     Location,
     PddlError,
@@ -41,6 +61,12 @@ from services.pddl.errors import (
     PddlSyntaxError,
     PlannerSetupError,
     UnsupportedFeatureError,
+)
+from services.pddl.fast_downward import (
+    DEFAULT_SEARCH,
+    PlanOutcome,
+    PlanResult,
+    run_fast_downward,
 )
 from services.pddl.model import (
     ROOT_TYPE,
@@ -74,8 +100,11 @@ from services.pddl.model import (
     is_variable,
 )
 from services.pddl.parser import load_domain, load_problem, parse_domain, parse_problem
+from services.pddl.reachability import Reachability, relaxed_reachability
+from services.pddl.writer import write_condition, write_domain, write_problem
 
 __all__ = [
+    "DEFAULT_SEARCH",
     "ROOT_TYPE",
     "TRUE",
     "Action",
@@ -83,6 +112,7 @@ __all__ = [
     "And",
     "Assign",
     "Atom",
+    "CompiledTask",
     "Condition",
     "Delete",
     "Domain",
@@ -102,17 +132,27 @@ __all__ = [
     "PddlError",
     "PddlSemanticError",
     "PddlSyntaxError",
+    "PlanOutcome",
+    "PlanResult",
+    "PlanStep",
     "PlannerSetupError",
     "Predicate",
     "Problem",
+    "Reachability",
     "State",
     "Term",
     "TypeDef",
     "UnsupportedFeatureError",
     "When",
+    "compile_task",
     "is_variable",
     "load_domain",
     "load_problem",
     "parse_domain",
     "parse_problem",
+    "relaxed_reachability",
+    "run_fast_downward",
+    "write_condition",
+    "write_domain",
+    "write_problem",
 ]

@@ -149,7 +149,7 @@ def _tests(body: Body, initial: Relations) -> list[Test]:
     tests: list[Test] = []
     for left, right in body.distinct:
         names = tuple(t for t in (left, right) if is_variable(t))
-        tests.append((names, lambda b, l=left, r=right: b.get(l, l) != b.get(r, r)))
+        tests.append((names, lambda b, x=left, y=right: b.get(x, x) != b.get(y, y)))
     for pattern in body.absent:
         atoms = initial.atoms(pattern.predicate)
         terms = pattern.terms

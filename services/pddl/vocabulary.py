@@ -10,7 +10,22 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 
 from services.pddl.errors import Location, PddlSemanticError
-from services.pddl.model import Domain, Parameter, Term, is_variable
+from services.pddl.model import (
+    And,
+    Atom,
+    Condition,
+    Domain,
+    Equals,
+    Exists,
+    FluentTerm,
+    Forall,
+    Imply,
+    Not,
+    Or,
+    Parameter,
+    Term,
+    is_variable,
+)
 
 _SHOWN_NAMES = 8
 
@@ -121,3 +136,38 @@ def _locator(locations: Sequence[Location | None]):
         return locations[index] if index < len(locations) else None
 
     return at
+
+
+def check_condition(
+    condition: Condition, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+) -> None:
+    """Check a condition built in code: every name declared, every arity right, every
+    variable bound (by ``variables`` or a quantifier), every object of the right type."""
+    match condition:
+        case Atom(predicate, args):
+            vocabulary.check_atom(predicate, args, variables, where)
+        case Equals(left, right):
+            expected = None
+            if isinstance(left, FluentTerm):
+                vocabulary.check_fluent(left.function, left.args, variables, where)
+                expected = vocabulary.domain.functions[left.function].value_type
+            else:
+                vocabulary.check_term(left, None, variables, where)
+            if isinstance(right, FluentTerm):
+                raise PddlSemanticError(f"a function term must be the left side of '=' {where}")
+            vocabulary.check_term(right, expected, variables, where)
+        case Not(body):
+            check_condition(body, vocabulary, variables, where)
+        case And(parts) | Or(parts):
+            for part in parts:
+                check_condition(part, vocabulary, variables, where)
+        case Imply(antecedent, consequent):
+            check_condition(antecedent, vocabulary, variables, where)
+            check_condition(consequent, vocabulary, variables, where)
+        case Exists(params, body) | Forall(params, body):
+            for param in params:
+                vocabulary.check_type(param.type, where)
+            inner = {**variables, **{p.name: p.type for p in params}}
+            check_condition(body, vocabulary, inner, where)
+        case _:
+            raise PddlSemanticError(f"not a condition: {condition!r} {where}")

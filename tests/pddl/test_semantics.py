@@ -31,34 +31,52 @@ ACTIONS = DOMAIN.actions
 ON_LEFT = Equals(FluentTerm("position", ("?c",)), "shelf-left")
 
 
-@pytest.mark.parametrize(("condition", "expected"), [
-    (Atom("arm-empty", ("omnirob",)), True),
-    (Not(Atom("arm-empty", ("omnirob",))), False),
-    (Equals(FluentTerm("position", ("cup1",)), "shelf-left"), True),
-    (Equals(FluentTerm("position", ("cup1",)), "shelf-right"), False),
-    (Equals("cup1", "cup1"), True),
-    (Exists((Parameter("?c", "cup"),), ON_LEFT), True),
-    (Forall((Parameter("?c", "cup"),), ON_LEFT), True),
-    (Exists((Parameter("?s", "shelf"),), Equals(FluentTerm("position", ("cup1",)), "?s")), True),
-    (Forall((Parameter("?s", "shelf"),), Equals(FluentTerm("position", ("cup1",)), "?s")), False),
-    (Or((Atom("connected", ("kitchen", "kitchen")), Atom("connected", ("kitchen", "pantry")))),
-     True),
-    (Imply(Atom("connected", ("kitchen", "kitchen")), Atom("arm-empty", ("me",))), True),
-    (And(()), True),
-    (Or(()), False),
-    # An undefined fluent equals nothing, not even another undefined fluent.
-    (Equals(FluentTerm("position", ("omnirob",)), FluentTerm("position", ("me",))), False),
-])
+@pytest.mark.parametrize(
+    ("condition", "expected"),
+    [
+        (Atom("arm-empty", ("omnirob",)), True),
+        (Not(Atom("arm-empty", ("omnirob",))), False),
+        (Equals(FluentTerm("position", ("cup1",)), "shelf-left"), True),
+        (Equals(FluentTerm("position", ("cup1",)), "shelf-right"), False),
+        (Equals("cup1", "cup1"), True),
+        (Exists((Parameter("?c", "cup"),), ON_LEFT), True),
+        (Forall((Parameter("?c", "cup"),), ON_LEFT), True),
+        (
+            Exists((Parameter("?s", "shelf"),), Equals(FluentTerm("position", ("cup1",)), "?s")),
+            True,
+        ),
+        (
+            Forall((Parameter("?s", "shelf"),), Equals(FluentTerm("position", ("cup1",)), "?s")),
+            False,
+        ),
+        (
+            Or(
+                (
+                    Atom("connected", ("kitchen", "kitchen")),
+                    Atom("connected", ("kitchen", "pantry")),
+                )
+            ),
+            True,
+        ),
+        (Imply(Atom("connected", ("kitchen", "kitchen")), Atom("arm-empty", ("me",))), True),
+        (And(()), True),
+        (Or(()), False),
+        # An undefined fluent equals nothing, not even another undefined fluent.
+        (Equals(FluentTerm("position", ("omnirob",)), FluentTerm("position", ("me",))), False),
+    ],
+)
 def test_holds(condition: object, expected: bool) -> None:
     assert holds(condition, PROBLEM.init, PROBLEM) is expected  # type: ignore[arg-type]
 
 
 def test_the_fetch_plan_moves_the_cup_to_the_table() -> None:
-    plan = [("approach", ("omnirob", "shelf-left", "pantry")),
-            ("grasp", ("omnirob", "cup1", "shelf-left")),
-            ("move", ("omnirob", "kitchen", "pantry")),
-            ("approach", ("omnirob", "dining-table", "kitchen")),
-            ("drop", ("omnirob", "cup1", "dining-table"))]
+    plan = [
+        ("approach", ("omnirob", "shelf-left", "pantry")),
+        ("grasp", ("omnirob", "cup1", "shelf-left")),
+        ("move", ("omnirob", "kitchen", "pantry")),
+        ("approach", ("omnirob", "dining-table", "kitchen")),
+        ("drop", ("omnirob", "cup1", "dining-table")),
+    ]
     state = PROBLEM.init
     for name, args in plan:
         state = successor(ACTIONS[name], args, state, PROBLEM)
@@ -68,8 +86,9 @@ def test_the_fetch_plan_moves_the_cup_to_the_table() -> None:
 
 
 def test_assign_replaces_the_old_value_and_reports_it_deleted() -> None:
-    adds, deletes = effects(ACTIONS["approach"], ("omnirob", "shelf-left", "pantry"),
-                            PROBLEM.init, PROBLEM)
+    adds, deletes = effects(
+        ACTIONS["approach"], ("omnirob", "shelf-left", "pantry"), PROBLEM.init, PROBLEM
+    )
     assert adds == {Fact("at", ("omnirob", "shelf-left"))}
     assert deletes == {Fact("at", ("omnirob", "nowhere"))}
 
