@@ -1,0 +1,83 @@
+"""Goal formulation by referring expressions: the library behind the ``goals`` service.
+
+Sessions (``services.goals.menu``)
+    ``GoalMenu(problem, state=None, vocabulary=None, reachability=None)``: a session over
+    ``problem`` in ``state`` (default: the problem's initial state). ``reachability``
+    defaults to services.pddl's lifted relaxed reachability of the state; a
+    ``TypedReachability(problem)`` ignores preconditions; a callable
+    ``(problem, state) -> Reachability`` is called again on every rebase.
+
+    - ``menu.menu -> Menu``: ``title`` (the goal so far in words), ``formula`` (the same
+      as ``action(ref1, ref2, ...)``), ``entries``, ``complete``. Each ``Entry`` has
+      ``index``, ``kind`` (``EntryKind.ACTION | REFINE | OTHER | ANY | BACK``), ``label``,
+      ``formula`` (the reference it leads to, e.g. ``cup(x) ∧ contains(x, water)``),
+      ``words`` ("a cup with water") and ``objects`` (sorted names it denotes).
+    - ``menu.choose(entry)``: by index, label (``b``/``a`` for back/any) or ``Entry``;
+      raises ``ChoiceError`` (``.choice``, ``.valid``) for anything else.
+    - ``menu.back()``, ``menu.any()``, ``menu.is_complete``, ``menu.depth``,
+      ``menu.action``, ``menu.arguments`` (``Argument``: ``parameter``, ``reference``,
+      ``candidates`` (an ``ObjectSet``; ``.names()``), ``settled``).
+    - ``menu.goal() -> ActionGoal``: ``action``, ``arguments`` (``GoalArgument``:
+      ``parameter``, ``objects``, ``formula``, ``words``, ``open``), ``pddl`` (the goal
+      text), ``compiled`` (``condition``, ``predicates`` and ``facts`` to add to the
+      domain and initial state), ``binding_count`` and ``bindings`` (argument tuples,
+      or None when more than ``binding_limit``). ``SessionError`` before completion.
+    - ``menu.rebase(state) -> RebaseReport``: ``outcomes`` of ``ChoiceKept``,
+      ``ChoiceNarrowed``, ``ChoiceImpossible``, ``ActionImpossible``; ``.impossible``.
+
+Step counts (``services.goals.optimal``)
+    ``optimal_steps(menu_or_problem..., target)`` and ``greedy_steps(...)``: see that module.
+
+Building blocks
+    ``references`` (atoms, ``Reference``, denotation, formulas), ``world`` (the state
+    index, ``ObjectSet``), ``partitions`` (partitions and their entropy score),
+    ``vocabulary`` (``Vocabulary.load(path, domain)``, ``Vocabulary.default()``),
+    ``words`` (``Describer``), ``goal`` (``compile_goal``). Errors derive from
+    ``GoalsError``: ``VocabularyError`` (``.file``, ``.key``), ``ChoiceError``,
+    ``SessionError``.
+"""
+
+from services.goals.errors import ChoiceError, GoalsError, SessionError, VocabularyError
+from services.goals.goal import ActionGoal, CompiledGoal, GoalArgument, compile_goal
+from services.goals.menu import (
+    ActionImpossible,
+    Argument,
+    ChoiceImpossible,
+    ChoiceKept,
+    ChoiceNarrowed,
+    Entry,
+    EntryKind,
+    GoalMenu,
+    Menu,
+    RebaseReport,
+    Settled,
+)
+from services.goals.reachability import Reachability, TypedReachability
+from services.goals.references import Reference
+from services.goals.vocabulary import Vocabulary
+
+__all__ = [
+    "ActionGoal",
+    "ActionImpossible",
+    "Argument",
+    "ChoiceError",
+    "ChoiceImpossible",
+    "ChoiceKept",
+    "ChoiceNarrowed",
+    "CompiledGoal",
+    "Entry",
+    "EntryKind",
+    "GoalArgument",
+    "GoalMenu",
+    "GoalsError",
+    "Menu",
+    "Reachability",
+    "RebaseReport",
+    "Reference",
+    "SessionError",
+    "Settled",
+    "TypedReachability",
+    "Vocabulary",
+    "VocabularyError",
+    "compile_goal",
+]

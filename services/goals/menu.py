@@ -515,13 +515,16 @@ class GoalMenu:
         compiled = compile_goal(self.problem, action, sets)
         chosen = [frozenset(s) for s in sets]
         count = self.reach.instance_count(frame.action, chosen, None)
+        product = math.prod(len(s) for s in sets)
         bindings: tuple[tuple[str, ...], ...] | None = None
-        if math.prod(len(s) for s in sets) <= self.binding_limit:
+        if count <= self.binding_limit and product <= self.binding_limit:
+            # Every tuple of the product is an instance when the counts agree; otherwise
+            # each tuple is checked (at most binding_limit queries).
             bindings = tuple(
                 b for b in itertools.product(*sets)
-                if self.reach.has_instance(frame.action, [frozenset({o}) for o in b])
+                if count == product
+                or self.reach.has_instance(frame.action, [frozenset({o}) for o in b])
             )
-            count = len(bindings)
         return ActionGoal(frame.action, arguments, compiled, count, bindings)
 
     # --- rebasing ------------------------------------------------------------------------

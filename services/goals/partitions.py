@@ -125,6 +125,7 @@ class Partitioner:
     def __init__(self, world: World, vocabulary: Vocabulary) -> None:
         self.world = world
         self.vocabulary = vocabulary
+        self._options: dict[bytes, list[Option]] = {}
 
     @cached_property
     def named(self) -> Mask:
@@ -140,7 +141,17 @@ class Partitioner:
     # --- options -----------------------------------------------------------------------
 
     def options(self, candidates: Mask) -> list[Option]:
-        """Every partition that splits ``candidates``, best first (see module rules)."""
+        """Every partition that splits ``candidates``, best first (see module rules).
+
+        Results are cached per candidate set for the life of the partitioner (one world).
+        """
+        key = np.packbits(candidates).tobytes()
+        cached = self._options.get(key)
+        if cached is None:
+            cached = self._options[key] = self._compute_options(candidates)
+        return list(cached)
+
+    def _compute_options(self, candidates: Mask) -> list[Option]:
         total = int(np.count_nonzero(candidates))
         if total < 2:
             return []

@@ -22,6 +22,7 @@ from collections.abc import Sequence, Set
 from typing import Protocol
 
 from services.pddl.model import Problem, State
+from services.pddl.reachability import relaxed_reachability
 
 Chosen = Sequence[Set[str] | None]
 
@@ -63,6 +64,4 @@ class TypedReachability:
 
 def relaxed(problem: Problem, state: State) -> Reachability:
     """Lifted relaxed reachability of ``state`` (from ``services.pddl``)."""
-    from services.pddl import reach  # type: ignore[attr-defined]
-
-    return reach.Reachability(problem.with_init(state))
+    return relaxed_reachability(problem, state)
