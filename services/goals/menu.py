@@ -298,9 +298,10 @@ class GoalMenu:
             partition = self._partition_of(current)
             if partition is not None:
                 for part in partition.parts:
-                    reference = self._refined(current.reference, part.atom)
+                    atom = self.describer.presentable(part.atom)
+                    reference = self._refined(current.reference, atom)
                     entries.append(self._entry(len(entries), EntryKind.REFINE,
-                                               self.describer.label(part.atom), reference,
+                                               self.describer.label(atom), reference,
                                                part.mask))
                 if partition.has_other:
                     reference = current.reference

@@ -119,6 +119,21 @@ class Describer:
                                           (ObjectTerm(attribute.values[code][0]),)))
         return Reference(tuple(atoms))
 
+    def presentable(self, atom: Atom) -> Atom:
+        """The atom with every unnamed object argument replaced by a nested reference to
+        it (``position(x, vase1)`` becomes ``position(x, y) ∧ vase(y) ∧ colored(y, red)``).
+        In this world both denote the same objects; the nested one is what people read."""
+        if not isinstance(atom, RelationAtom):
+            return atom
+        args: list[Term] = []
+        for term in atom.args:
+            index = self.world.index.get(term.name) if isinstance(term, ObjectTerm) else None
+            if index is not None and not self.named[index]:
+                args.append(NestedTerm(self.object_reference(index)))
+            else:
+                args.append(term)
+        return RelationAtom(atom.symbol, atom.position, tuple(args))
+
     def common_reference(self, mask: np.ndarray) -> Reference:
         """The most specific reference of the menu's kinds true of every object in a
         non-empty set: one object's own reference, else the most specific common type

@@ -1,0 +1,241 @@
+"""How many menu steps a target goal takes: with the greedy menu, and at best.
+
+Steps
+    A step is one selection in the menu: the action, an entry (``other`` included),
+    ``any`` or ``back``. Arguments the menu settles by itself (one candidate, a parameter
+    the effects never mention, candidates no partition splits) cost nothing. An optimal
+    user never takes ``back`` (it returns to a menu already seen, so a path using it is
+    never shortest).
+
+Targets
+    A target is an action and, per parameter name (without ``?``), the accepted objects,
+    or None when any object will do (the shape of ``services.scenarios``'
+    ``TargetGoal``). An argument is settled acceptably when its final set ``S`` is
+    non-empty and ``S ⊆ accepted``; a set no partition splits also counts when it merely
+    meets ``accepted`` (no menu can tell its objects apart, so none could do better).
+    ``any`` settles the current set, so it is the last step of an argument whose set is
+    already inside the accepted objects.
+
+What "optimal" ranges over
+    :func:`optimal_steps` lets every menu along the path offer, independently, any
+    partition the menu could offer there (every option :meth:`Partitioner.options`
+    returns for that candidate set, i.e. within ``max_entries``), and takes the best one
+    for this target: it is the fewest steps over all menu trees built from the offerable
+    partitions, for this target alone. :func:`greedy_steps` uses the menu's own choice,
+    the best-scoring partition, at every step; the user still takes the best entry.
+    Both search breadth-first over candidate sets (the conjunctions reached), memoising
+    sets already seen, so both are exact shortest paths.
+
+Whole goals
+    Parameters are refined in the menu's order and each is optimised in turn given the
+    sets chosen for the earlier ones; among equally short ways to settle a parameter the
+    first found (menu order) is kept. So the goal count is exact per parameter; it is
+    exact for the whole goal whenever the later parameters' candidates do not depend on
+    which acceptable set an earlier one ended with (as in every household task).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Iterator, Mapping
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from services.goals.goal import effect_parameters
+from services.goals.menu import GoalMenu
+from services.goals.partitions import Partitioner
+from services.goals.world import Mask
+
+
+class TargetLike(Protocol):
+    @property
+    def action(self) -> str: ...
+
+    @property
+    def arguments(self) -> Mapping[str, Collection[str] | None]: ...
+
+
+@dataclass(frozen=True, slots=True)
+class Target:
+    action: str
+    arguments: Mapping[str, Collection[str] | None]
+
+
+@dataclass(frozen=True, slots=True)
+class StepCount:
+    """Steps to reach a target: None when the menu cannot reach it at all."""
+
+    steps: int | None
+    per_parameter: tuple[tuple[str, int], ...] = ()
+    reason: str = ""
+
+    @property
+    def reachable(self) -> bool:
+        return self.steps is not None
+
+
+def greedy_steps(menu: GoalMenu, target: TargetLike) -> StepCount:
+    """Steps with the menu as it is: the best-scoring partition at every node."""
+    return _goal_steps(menu, target, greedy=True)
+
+
+def optimal_steps(menu: GoalMenu, target: TargetLike) -> StepCount:
+    """Steps with the best offerable partition at every node for this target."""
+    return _goal_steps(menu, target, greedy=False)
+
+
+def argument_steps(partitioner: Partitioner, candidates: Mask, accepted: Mask | None,
+                   greedy: bool) -> tuple[int, Mask] | None:
+    """Fewest steps to settle one argument from ``candidates`` on an acceptable set, and
+    that set; None if no acceptable set can be reached. ``accepted`` None: anything."""
+    search = _ArgumentSearch(partitioner, accepted, greedy)
+    return search.run(candidates)
+
+
+# --- one argument -------------------------------------------------------------------------
+
+
+class _ArgumentSearch:
+    def __init__(self, partitioner: Partitioner, accepted: Mask | None, greedy: bool) -> None:
+        self.partitioner = partitioner
+        self.accepted = accepted
+        self.greedy = greedy
+
+    def terminal(self, node: Mask) -> bool:
+        return int(np.count_nonzero(node)) <= 1 or not self.partitioner.options(node)
+
+    def inside(self, node: Mask) -> bool:
+        return self.accepted is None or not (node & ~self.accepted).any()
+
+    def meets(self, node: Mask) -> bool:
+        return self.accepted is None or bool((node & self.accepted).any())
+
+    def settled_ok(self, node: Mask) -> bool:
+        """A terminal node that is acceptable (see the module rules)."""
+        if int(np.count_nonzero(node)) <= 1:
+            return self.inside(node) and bool(node.any())
+        return self.meets(node)
+
+    def children(self, node: Mask) -> Iterator[Mask]:
+        options = self.partitioner.options(node)
+        if self.greedy:
+            options = options[:1]
+        for option in options:
+            partition = self.partitioner.materialize(option, node)
+            for part in partition.parts:
+                yield part.mask
+            if partition.has_other:
+                yield partition.other
+
+    def run(self, start: Mask) -> tuple[int, Mask] | None:
+        if self.terminal(start):
+            return (0, start) if self.settled_ok(start) else None
+        frontier = [start]
+        seen = {np.packbits(start).tobytes()}
+        steps = 0
+        while frontier:
+            # One more step from every node at the current distance.
+            for node in frontier:
+                if self.inside(node):
+                    return steps + 1, node
+            following: list[Mask] = []
+            for node in frontier:
+                for child in self.children(node):
+                    if not self.meets(child):
+                        continue
+                    key = np.packbits(child).tobytes()
+                    if key in seen:
+                        continue
+                    seen.add(key)
+                    if self.terminal(child):
+                        if self.settled_ok(child):
+                            return steps + 1, child
+                        continue
+                    following.append(child)
+            frontier = following
+            steps += 1
+        return None
+
+
+# --- whole goals --------------------------------------------------------------------------
+
+
+def _goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool) -> StepCount:
+    domain = menu.problem.domain
+    if target.action not in domain.actions:
+        return StepCount(None, reason=f"unknown action {target.action!r}")
+    if target.action not in menu.actions():
+        return StepCount(None, reason=f"action {target.action!r} has no reachable instance")
+    action = domain.actions[target.action]
+    mentioned = effect_parameters(action)
+    world = menu.world
+    chosen: list[frozenset[str] | None] = [None] * len(action.params)
+    total = 1
+    per_parameter: list[tuple[str, int]] = []
+    for index, param in enumerate(action.params):
+        name = param.name.lstrip("?")
+        wanted = target.arguments.get(name)
+        accepted = None if wanted is None else world.objects(wanted).mask
+        candidates = world.objects(menu.reach.candidates(target.action, index, chosen)).mask
+        if param.name not in mentioned:
+            # Left open: the planner chooses, so it only has to allow an accepted object.
+            if accepted is not None and not (candidates & accepted).any():
+                return StepCount(None, tuple(per_parameter), f"no accepted {name} is reachable")
+            per_parameter.append((name, 0))
+            continue
+        found = argument_steps(menu.partitioner, candidates, accepted, greedy)
+        if found is None:
+            return StepCount(None, tuple(per_parameter), f"no acceptable {name} can be chosen")
+        steps, final = found
+        total += steps
+        per_parameter.append((name, steps))
+        chosen[index] = frozenset(world.wrap(final).names())
+    return StepCount(total, tuple(per_parameter))
+
+
+# --- whole menu trees -----------------------------------------------------------------------
+
+
+def mean_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> float:
+    """Mean steps to single out each candidate (every object of ``candidates`` an equally
+    likely target), in the greedy menu tree or in the menu tree that minimises this mean.
+
+    This is the decision-tree view of the menu: one tree serves every target, so unlike
+    :func:`optimal_steps` the optimal tree cannot specialise to a target. A target
+    reaches a leaf when its set is terminal (one object, or nothing splits it). In a
+    partition whose entries overlap, a target follows the first entry holding it (menu
+    order), and the subtree below an entry serves just the targets routed to it; the
+    memo is keyed on (set, routed targets), so the minimum is exact under that rule.
+    """
+    total = int(np.count_nonzero(candidates))
+    if total == 0:
+        return 0.0
+    memo: dict[tuple[bytes, bytes], int] = {}
+
+    def cost(node: Mask, routed: Mask) -> int:
+        key = (np.packbits(node).tobytes(), np.packbits(routed).tobytes())
+        if key in memo:
+            return memo[key]
+        options = partitioner.options(node) if np.count_nonzero(node) > 1 else []
+        if greedy:
+            options = options[:1]
+        best: int | None = None
+        for option in options:
+            partition = partitioner.materialize(option, node)
+            remaining = routed.copy()
+            steps = 0
+            for part in (*[p.mask for p in partition.parts], partition.other):
+                here = part & remaining
+                remaining &= ~part
+                count = int(np.count_nonzero(here))
+                if count:
+                    steps += count + cost(part, here)
+                if best is not None and steps >= best:
+                    break
+            if best is None or steps < best:
+                best = steps
+        memo[key] = best or 0
+        return memo[key]
+
+    return cost(candidates, candidates) / total
