@@ -16,6 +16,7 @@ from schemas.health import HEALTH
 from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
+from schemas.rpc import RPC_EXCHANGE
 from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
@@ -38,6 +39,7 @@ TOPICS: tuple[Topic, ...] = (
     EXECUTOR_GOAL,
     EXECUTOR_EVENTS,
     SUPERVISOR_STATUS,
+    RPC_EXCHANGE,
     HEALTH,
     LOG,
 )

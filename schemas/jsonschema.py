@@ -23,6 +23,8 @@ def json_schema(message_type: Any) -> dict[str, Any]:
         root = dict(defs[name])
         if ref not in msgspec.json.encode(defs).decode():  # not recursive: drop the copy
             del defs[name]
+    if "anyOf" in root:  # a tagged union: every alternative is an object
+        root = {"type": "object", **root}
     schema: dict[str, Any] = {"$schema": "https://json-schema.org/draft/2020-12/schema", **root}
     if defs:
         schema["$defs"] = defs

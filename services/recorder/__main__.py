@@ -115,6 +115,8 @@ def config_from_args(args: argparse.Namespace, started_at: datetime.datetime) ->
     else:
         run_id = args.run_id or f"{started_at:%Y%m%dT%H%M%SZ}_{args.name}"
         path = args.dir / f"{run_id}{RECORDING_SUFFIX}"
+        if path.exists():  # a recorder restarted within its run continues in a new part
+            path = next_part(path)
     config = {
         "path": str(path),
         "chunk_kib": str(args.chunk_kib),
@@ -135,6 +137,14 @@ def config_from_args(args: argparse.Namespace, started_at: datetime.datetime) ->
         chunk_size_bytes=args.chunk_kib * 1024,
         flush_period_s=args.flush_period_s,
     )
+
+
+def next_part(path: Path) -> Path:
+    """`<run>.mcap` exists: the first free `<run>.part<N>.mcap`, N >= 2."""
+    number = 2
+    while (candidate := path.with_name(f"{path.stem}.part{number}{path.suffix}")).exists():
+        number += 1
+    return candidate
 
 
 def main(argv: list[str] | None = None) -> int:

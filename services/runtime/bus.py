@@ -24,8 +24,11 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+import msgspec
+
 from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.errors import ErrorCode, ErrorReply
+from schemas.rpc import RPC_EXCHANGE, Exchange
 from services.runtime.codec import DecodeError, decode, encode
 
 log = logging.getLogger("refplan.bus")
@@ -95,6 +98,8 @@ class Bus(abc.ABC):
         self.namespace = namespace
         self.service = service
         self.malformed: collections.Counter[str] = collections.Counter()
+        # The sim time of the message being handled: log records carry it.
+        self.handling_stamp_ns = 0
         self.dispatcher = Dispatcher(service or "bus")
 
     # -- transport primitives -------------------------------------------------------------
@@ -144,6 +149,7 @@ class Bus(abc.ABC):
             except DecodeError as error:
                 self._reject(key, str(error))
                 return
+            self.handling_stamp_ns = message.stamp_ns
             callback(message, key)
 
         return self.subscribe_raw(self.key(topic, *fill), on_sample)
@@ -152,22 +158,44 @@ class Bus(abc.ABC):
         """Answer requests of `topic` with `handler(request, key)` -> reply message."""
 
         def on_request(key: str, payload: bytes) -> tuple[bool, bytes]:
+            ok, reply, stamp_ns = answer(key, payload)
+            self._mirror(key, payload, ok, reply, stamp_ns)
+            return ok, reply
+
+        def answer(key: str, payload: bytes) -> tuple[bool, bytes, int]:
             try:
                 request = decode(payload, topic.type)
             except DecodeError as error:
                 self._reject(key, str(error))
-                return False, self._error(ErrorCode.MALFORMED, str(error), key)
+                return False, self._error(ErrorCode.MALFORMED, str(error), key), 0
+            self.handling_stamp_ns = request.stamp_ns
             try:
-                return True, encode(handler(request, key))
+                return True, encode(handler(request, key)), request.stamp_ns
             except ServiceError as error:
-                return False, self._error(error.code, error.detail, key)
+                return False, self._error(error.code, error.detail, key), request.stamp_ns
             except Exception as error:
                 log.exception("%s: request handler failed on %s", self.service, key)
-                return False, self._error(
-                    ErrorCode.INTERNAL, f"{type(error).__name__}: {error}", key
-                )
+                detail = f"{type(error).__name__}: {error}"
+                return False, self._error(ErrorCode.INTERNAL, detail, key), request.stamp_ns
 
         return self.serve_raw(self.key(topic, *fill), on_request)
+
+    def _mirror(self, key: str, request: bytes, ok: bool, reply: bytes, stamp_ns: int) -> None:
+        """Publish the exchange on `rpc/<service>`, so recordings hold requests too."""
+        try:
+            as_json, verbatim = msgspec.json.decode(request), b""
+        except msgspec.DecodeError:
+            as_json, verbatim = None, request
+        exchange = Exchange(
+            stamp_ns=stamp_ns,
+            service=self.service,
+            key=key,
+            ok=ok,
+            request=as_json,
+            request_bytes=verbatim,
+            reply=msgspec.json.decode(reply),
+        )
+        self.publish(RPC_EXCHANGE, exchange, self.service or "anonymous")
 
     def request(self, topic: Topic, request: Any, *fill: str, timeout_s: float = 5.0) -> Any:
         """Send `request`, return the decoded reply, or raise RequestError (typed)."""

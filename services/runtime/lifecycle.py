@@ -70,7 +70,11 @@ class BusLogHandler(logging.Handler):
     def emit(self, record: logging.LogRecord) -> None:
         level = LogLevel(min(max(record.levelno // 10, 1), 5))
         message = LogRecord(
-            service=self._service, level=level, message=self.format(record), logger=record.name
+            stamp_ns=self._bus.handling_stamp_ns,
+            service=self._service,
+            level=level,
+            message=self.format(record),
+            logger=record.name,
         )
         # The bus may already be closing; the record went to stderr all the same.
         with contextlib.suppress(Exception):

@@ -3,6 +3,7 @@ leaves a file that recovery reads up to its last complete chunk."""
 
 from __future__ import annotations
 
+import datetime
 import signal
 import subprocess
 import sys
@@ -127,3 +128,15 @@ def test_sigkill_loses_at_most_the_open_chunk(
     assert steps == list(range(1, len(steps) + 1)), "a gapless prefix"
     assert len(ticks) - per_chunk_max <= len(steps) <= len(ticks)
     assert scan.metadata[RUN_METADATA]["run_id"] == "killed"
+
+
+def test_a_restarted_recorder_continues_the_run_in_a_part_file(tmp_path: Path) -> None:
+    from services.recorder.__main__ import build_parser, config_from_args
+
+    args = build_parser().parse_args(["--dir", str(tmp_path), "--name", "s", "--run-id", "r"])
+    started = datetime.datetime(2026, 1, 1, tzinfo=datetime.UTC)
+    assert config_from_args(args, started).path == tmp_path / "r.mcap"
+    (tmp_path / "r.mcap").write_bytes(b"")
+    assert config_from_args(args, started).path == tmp_path / "r.part2.mcap"
+    (tmp_path / "r.part2.mcap").write_bytes(b"")
+    assert config_from_args(args, started).path == tmp_path / "r.part3.mcap"

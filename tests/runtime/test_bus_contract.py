@@ -10,6 +10,7 @@ import pytest
 from schemas.base import Kind, Topic
 from schemas.clock import Clock
 from schemas.errors import ErrorCode
+from schemas.rpc import RPC_EXCHANGE, Exchange
 from schemas.world import KB_QUERY, StateQuery, WorldState
 from services.runtime.bus import Bus, RequestError, ServiceError
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
@@ -145,3 +146,19 @@ def test_liveliness_tokens_are_seen_appear_and_vanish(pair: tuple[Bus, Bus]) -> 
     wait_for(lambda: ("refplan/default/health/svc", True) in seen, 5, "the token")
     token.undeclare()
     wait_for(lambda: ("refplan/default/health/svc", False) in seen, 5, "the token to vanish")
+
+
+def test_every_answered_request_is_mirrored_for_the_recording(pair: tuple[Bus, Bus]) -> None:
+    service, client = pair
+    exchanges: list[Exchange] = []
+    client.subscribe(RPC_EXCHANGE, lambda exchange, key: exchanges.append(exchange), "svc")
+    serve_echo(service)
+    wait_until_served(client)
+    client.request(ECHO, Clock(step=4, dt_ns=2, stamp_ns=40))
+    client.request_raw(client.key(ECHO), b"\xffgarbage", 2.0)
+    wait_for(lambda: len(exchanges) >= 3, 5, "the mirrored exchanges")
+    good, bad = exchanges[-2:]
+    assert good.ok and good.stamp_ns == 40 and good.key == client.key(ECHO)
+    assert good.request["step"] == 4 and good.reply["step"] == 5
+    assert not bad.ok and bad.request is None and bad.request_bytes == b"\xffgarbage"
+    assert bad.reply["code"] == "malformed"

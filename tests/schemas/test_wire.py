@@ -52,6 +52,8 @@ def example(info: mi.Type) -> typing.Any:
             return b"\x00\xff"
         case mi.NoneType():
             return None
+        case mi.AnyType():
+            return {"any": ["json"]}
         case mi.ListType() | mi.VarTupleType():
             value = [example(info.item_type)]
             return value if isinstance(info, mi.ListType) else tuple(value)
