@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from services.pddl.compile import CompiledTask, compile_task
 from services.pddl.model import (
     Action,
     Add,
@@ -35,12 +36,12 @@ from services.pddl.model import (
     Exists,
     Fact,
     FluentTerm,
-    Not,
     Parameter,
     Predicate,
     Problem,
     is_variable,
 )
+from services.pddl.writer import write_condition
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,7 +64,12 @@ class CompiledGoal:
 
     @property
     def pddl(self) -> str:
-        return condition_text(self.condition)
+        return write_condition(self.condition)
+
+    def task(self, problem: Problem) -> CompiledTask:
+        """The Fast Downward task for ``problem`` with this goal and its choice facts."""
+        return compile_task(problem.domain, problem, self.condition, self.facts,
+                            self.predicates)
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,6 +83,9 @@ class ActionGoal:
     @property
     def pddl(self) -> str:
         return self.compiled.pddl
+
+    def task(self, problem: Problem) -> CompiledTask:
+        return self.compiled.task(problem)
 
 
 def choice_predicate(action: str, parameter: str) -> str:
@@ -132,26 +141,3 @@ def effect_parameters(action: Action) -> frozenset[str]:
             case Assign(fluent, value):
                 names.update((*fluent.args, value))
     return frozenset(n for n in names if is_variable(n))
-
-
-def condition_text(condition: Condition) -> str:
-    """PDDL text of a goal condition (atoms, fluent tests, and, not, exists)."""
-    match condition:
-        case Atom(predicate, args):
-            return f"({' '.join((predicate, *args))})"
-        case Equals(left, right):
-            return f"(= {_term_text(left)} {_term_text(right)})"
-        case And(parts):
-            return f"(and {' '.join(condition_text(p) for p in parts)})"
-        case Not(body):
-            return f"(not {condition_text(body)})"
-        case Exists(params, body):
-            declared = " ".join(f"{p.name} - {p.type}" for p in params)
-            return f"(exists ({declared}) {condition_text(body)})"
-    raise TypeError(f"goal conditions have no {type(condition).__name__}: {condition!r}")
-
-
-def _term_text(term: str | FluentTerm) -> str:
-    if isinstance(term, FluentTerm):
-        return f"({' '.join((term.function, *term.args))})"
-    return term
