@@ -11,7 +11,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMANDS: tuple[str, ...] = ("up", "status", "gen", "inspect", "menu")
+COMMANDS: tuple[str, ...] = ("up", "status", "gen", "inspect", "menu", "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:
