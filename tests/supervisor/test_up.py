@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import subprocess
@@ -14,6 +13,7 @@ import psutil
 import pytest
 
 from tests.support.net import free_port
+from tests.support.up import Up
 from tests.support.waiting import wait_for
 
 pytestmark = pytest.mark.integration
@@ -30,85 +30,20 @@ after = ["alpha"]
 """
 
 
-class Up:
-    def __init__(self, tmp_path: Path) -> None:
-        self.port = free_port()
-        stack = tmp_path / "stack.toml"
-        stack.write_text(STACK)
-        self.log = (tmp_path / "up.log").open("w+")
-        self.process = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "services.cli.main",
-                "up",
-                "--stack",
-                str(stack),
-                "--port",
-                str(self.port),
-                "--recordings",
-                str(tmp_path / "recordings"),
-            ],
-            stdout=self.log,
-            stderr=subprocess.STDOUT,
-        )
-
-    def status(self) -> dict | None:  # type: ignore[type-arg]
-        result = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "services.cli.main",
-                "status",
-                "--port",
-                str(self.port),
-                "--json",
-                "--timeout",
-                "2",
-            ],
-            capture_output=True,
-            text=True,
-            timeout=30,
-        )
-        return json.loads(result.stdout) if result.returncode == 0 else None
-
-    def services(self) -> dict[str, dict]:  # type: ignore[type-arg]
-        status = self.status()
-        return {s["name"]: s for s in status["services"]} if status else {}
-
-    def all_ready(self) -> bool:
-        services = self.services()
-        return len(services) == 2 and all(s["state"] == "ready" for s in services.values())
-
-    def children(self) -> list[psutil.Process]:
-        return [
-            p
-            for p in psutil.process_iter(["cmdline"])
-            if "tests.support.echo_service" in " ".join(p.info["cmdline"] or [])
-            and os.environ.get("PYTEST_XDIST_WORKER") is None
-            and str(self.port) in _env_router(p)
-        ]
-
-
-def _env_router(process: psutil.Process) -> str:
-    try:
-        return process.environ().get("REFPLAN_ROUTER", "")
-    except psutil.Error:
-        return ""
-
-
 @pytest.fixture
 def up(tmp_path: Path) -> Iterator[Up]:
-    running = Up(tmp_path)
+    stack = tmp_path / "stack.toml"
+    stack.write_text(STACK)
+    running = Up(tmp_path, stack, services=2)
+    yield running
+    running.close()
+
+
+def alive(pid: int) -> bool:
     try:
-        yield running
-    finally:
-        if running.process.poll() is None:
-            running.process.kill()
-        running.process.wait()
-        for child in running.children():
-            child.kill()
-        running.log.close()
+        return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
 
 
 def test_up_status_restart_and_clean_stop(up: Up) -> None:
@@ -127,12 +62,8 @@ def test_up_status_restart_and_clean_stop(up: Up) -> None:
     pids = [s["pid"] for s in up.services().values()]
     up.process.send_signal(signal.SIGTERM)
     assert up.process.wait(10) == 0
-    assert not any(
-        psutil.pid_exists(pid) and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
-        for pid in pids
-    )
-    up.log.seek(0)
-    text = up.log.read()
+    assert not any(alive(pid) for pid in pids)
+    text = up.output()
     assert text.index("beta stopped") < text.index("alpha stopped"), "reverse order"
 
 
@@ -142,7 +73,7 @@ def test_no_orphans_after_the_supervisor_is_killed(up: Up) -> None:
     up.process.kill()
     up.process.wait()
     wait_for(
-        lambda: not any(psutil.pid_exists(pid) for pid in pids),
+        lambda: not any(alive(pid) for pid in pids),
         5,
         "every service to exit after the supervisor's SIGKILL",
     )
