@@ -5,6 +5,8 @@
 ;   (position ?t)  where a transportable is: a furniture, a human holding it, the robot
 ;                  carrying it (its gripper), or a vase a flower stands in
 ;   (at ?r)        the base the robot stands at; the constant `nowhere` right after moving
+;                  (nothing is ever handled at `nowhere`: a thing whose position is
+;                  `nowhere` is lost to the robot, e.g. one the camera no longer sees)
 ;   (in ?b)        the room of a furniture, a human or the robot (a vase has none: it is
 ;                  wherever its position is)
 ;   (contains ?v)  a drink, or the constant `empty`
@@ -72,6 +74,7 @@
   (:action grasp
     :parameters (?r - robot ?t - transportable ?b - base)
     :precondition (and (arm-empty ?r)
+                       (not (= ?b nowhere))
                        (= (at ?r) ?b)
                        (= (position ?t) ?b))
     :effect (and (not (arm-empty ?r))
@@ -97,6 +100,7 @@
   (:action arrange
     :parameters (?r - robot ?f - flower ?v - vase ?b - base)
     :precondition (and (= (position ?f) ?r)
+                       (not (= ?b nowhere))
                        (= (at ?r) ?b)
                        (= (position ?v) ?b))
     :effect (and (arm-empty ?r)
@@ -107,6 +111,7 @@
     :parameters (?r - robot ?f - flower ?v - vase ?b - base)
     :precondition (and (arm-empty ?r)
                        (= (position ?f) ?v)
+                       (not (= ?b nowhere))
                        (= (at ?r) ?b)
                        (= (position ?v) ?b))
     :effect (and (not (arm-empty ?r))
@@ -118,6 +123,7 @@
     :parameters (?r - robot ?from - vessel ?to - vessel ?l - drink ?b - base)
     :precondition (and (= (position ?from) ?r)
                        (= (contains ?from) ?l)
+                       (not (= ?b nowhere))
                        (= (at ?r) ?b)
                        (= (position ?to) ?b)
                        (= (contains ?to) empty))
