@@ -85,8 +85,11 @@ class _Join:
         shared = [v for v in mine if v in theirs]
         key_mine = [mine.index(v) for v in shared]
         index = relations.index(other, tuple(theirs.index(v) for v in shared))
-        keep_mine = [mine.index(v) for v in self.keep if v in mine]
-        keep_theirs = [theirs.index(v) for v in self.keep if v in theirs and v not in mine]
+        kept_mine = [v for v in self.keep if v in mine]
+        kept_theirs = [v for v in self.keep if v not in mine]
+        keep_mine = [mine.index(v) for v in kept_mine]
+        keep_theirs = [theirs.index(v) for v in kept_theirs]
+        concatenated = kept_mine + kept_theirs
         groups: dict[Args, set[Args]] = {}
         for args in new:
             key = tuple(args[i] for i in key_mine)
@@ -97,10 +100,10 @@ class _Join:
             if not bucket:
                 continue
             their_parts = {tuple(args[i] for i in keep_theirs) for args in bucket}
-            if new_side == "left":
-                out.update(m + t for m in mine_parts for t in their_parts)
-            else:
-                out.update(t + m for m in mine_parts for t in their_parts)
+            out.update(m + t for m in mine_parts for t in their_parts)
+        if concatenated != list(self.keep):
+            order = [concatenated.index(v) for v in self.keep]
+            out = {tuple(args[i] for i in order) for args in out}
         if self.tests:
             out = {args for args in out if _passes(self.keep, args, self.tests)}
         return out

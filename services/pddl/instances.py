@@ -94,9 +94,11 @@ class ActionInstances:
         return self.instance_count(chosen, limit=1) > 0
 
     def instance_count(self, chosen: Sequence[Set[str] | None], limit: int | None = None) -> int:
-        """The number of distinct argument tuples; with ``limit``, stops once reached."""
+        """The number of distinct argument tuples; with ``limit``, at most ``limit``
+        (counting stops as soon as it is reached)."""
         domains = self._propagate(self._initial_domains(chosen))
-        return 0 if domains is None else self._count(domains, limit)
+        count = 0 if domains is None else self._count(domains, limit)
+        return count if limit is None else min(count, limit)
 
     # --- domains and propagation ----------------------------------------------------
 

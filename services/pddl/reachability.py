@@ -91,7 +91,7 @@ class Reachability:
         self, action: str, chosen: Sequence[Set[str] | None], limit: int | None = None
     ) -> int:
         """The number of relaxed-applicable instances (distinct argument tuples)
-        within ``chosen``, counted without listing them; ``limit`` stops early."""
+        within ``chosen``, counted without listing them; with ``limit``, at most that."""
         return self._action(action).instance_count(chosen, limit)
 
     def _action(self, name: str) -> ActionInstances:
@@ -101,10 +101,10 @@ class Reachability:
             body, placement = relax_condition(action.precondition, action.params, self._static)
             if not self._constants_typed(body):
                 body = Body((), {}, satisfiable=False)
-            domains = {
-                variable: self._domain(types) or self._objects
-                for variable, types in body.types.items()
-            }
+            domains = {}
+            for variable, types in body.types.items():
+                objects = self._domain(types)
+                domains[variable] = self._objects if objects is None else objects
             params = tuple(p.name for p in action.params)
             instances = ActionInstances(
                 params, placement, body, domains, self._reached, self._initial

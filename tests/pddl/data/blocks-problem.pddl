@@ -1,0 +1,5 @@
+(define (problem tower)
+  (:domain blocks)
+  (:objects a b c)
+  (:init (clear a) (on a b) (on b c) (ontable c) (handempty))
+  (:goal (and (on c b) (on b a))))

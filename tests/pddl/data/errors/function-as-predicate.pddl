@@ -1,0 +1,5 @@
+; expect: function-as-predicate.pddl:5:48: function 'position' used as a predicate in action 'a'; write (= (position ...) value)
+(define (domain d)
+  (:requirements :object-fluents)
+  (:functions (position ?x) - object)
+  (:action a :parameters (?x ?y) :precondition (position ?x ?y) :effect (and)))

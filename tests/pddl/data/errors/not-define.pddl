@@ -1,0 +1,2 @@
+; expect: not-define.pddl:2:1: expected '(define ...)'
+(domain d)

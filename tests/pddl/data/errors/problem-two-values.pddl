@@ -1,0 +1,5 @@
+; expect: problem-two-values.pddl:5:10: fluent (position c1) is given two values in :init ('s1' and 's2')
+(define (problem p)
+  (:domain fetch) (:objects c1 - cup s1 s2 - shelf)
+  (:init (= (position c1) s1)
+         (= (position c1) s2)))

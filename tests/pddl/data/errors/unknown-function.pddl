@@ -1,0 +1,7 @@
+; expect: unknown-function.pddl:6:27: unknown function 'positon' in action 'move' (known: position)
+(define (domain d)
+  (:requirements :object-fluents)
+  (:functions (position ?x) - object)
+  (:action move :parameters (?x ?y)
+    :precondition (not (= (positon ?x) ?y))
+    :effect (assign (position ?x) ?y)))

@@ -1,0 +1,5 @@
+; expect: unknown-type.pddl:5:27: unknown type 'cupp' in the declaration of predicate 'full' (known: cup, object)
+(define (domain d)
+  (:requirements :typing)
+  (:types cup)
+  (:predicates (full ?c - cupp)))

@@ -1,0 +1,7 @@
+(define (problem two-rooms)
+  (:domain lamps)
+  (:objects l1 l2 l3 - lamp s1 s2 - switch hall attic - room)
+  (:init (in l1 hall) (in l2 hall) (in l3 attic) (in s1 hall) (in s2 attic) (broken s2))
+  (:goal (and (lit hall)
+              (forall (?l - lamp) (imply (in ?l hall) (on ?l)))
+              (not (exists (?l - lamp) (and (in ?l attic) (on ?l)))))))

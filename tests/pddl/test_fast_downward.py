@@ -1,0 +1,95 @@
+"""Compiled tasks are solved by the real Fast Downward and plans map back."""
+
+import pytest
+
+from services.pddl import (
+    And,
+    Atom,
+    Equals,
+    Exists,
+    Fact,
+    FluentTerm,
+    Parameter,
+    PddlSemanticError,
+    PlanOutcome,
+    PlanStep,
+    compile_task,
+    load_problem,
+    run_fast_downward,
+)
+from services.pddl.fast_downward import outcome_of
+from tests.pddl.conftest import CORPUS, DATA
+
+pytestmark = pytest.mark.integration
+
+EXPECTED_COST = {"blocks": 6, "fetch": 3, "household": 12, "lamps": 2}
+
+
+@pytest.mark.parametrize("name", sorted(CORPUS))
+def test_corpus_is_solved_optimally(domains, name):
+    problem = load_problem(DATA / CORPUS[name], domains[name])
+    result = run_fast_downward(compile_task(domains[name], problem), time_limit_s=30)
+    assert result.outcome is PlanOutcome.SOLVED, result.output_tail
+    assert result.cost == EXPECTED_COST[name] == len(result.steps)
+    assert all(step.action in domains[name].actions for step in result.steps)
+
+
+def test_plan_maps_back_to_original_names(domains):
+    problem = load_problem(DATA / "fetch-problem.pddl", domains["fetch"])
+    result = run_fast_downward(compile_task(domains["fetch"], problem))
+    assert result.steps == (
+        PlanStep("grasp", ("omnirob", "cup01", "shelf02")),
+        PlanStep("approach", ("omnirob", "table01")),
+        PlanStep("drop", ("omnirob", "cup01", "table01")),
+    )
+
+
+def test_goal_with_helper_choice_set(domains):
+    """The planner picks the cheapest binding among the objects a menu left open."""
+    problem = load_problem(DATA / "fetch-problem.pddl", domains["fetch"])
+    goal = Exists(
+        (Parameter("?x"), Parameter("?y")),
+        And(
+            (
+                Atom("choice0", ("?x",)),
+                Atom("choice1", ("?y",)),
+                Equals(FluentTerm("position", ("?x",)), "?y"),
+            )
+        ),
+    )
+    extra = [Fact("choice0", ("cup01",)), Fact("choice0", ("bottle01",))]
+    extra += [Fact("choice1", ("table01",))]
+    result = run_fast_downward(compile_task(domains["fetch"], problem, goal, extra))
+    assert result.outcome is PlanOutcome.SOLVED
+    assert result.steps[0] == PlanStep("grasp", ("omnirob", "cup01", "shelf02"))
+    assert result.cost == 3
+
+
+def test_unsolvable_goal(domains):
+    problem = load_problem(DATA / "fetch-problem.pddl", domains["fetch"])
+    goal = Equals(FluentTerm("position", ("cup01",)), "omnirob")
+    result = run_fast_downward(compile_task(domains["fetch"], problem, goal))
+    assert result.outcome is PlanOutcome.UNSOLVABLE
+    assert result.steps == ()
+
+
+def test_goal_is_checked_before_planning(domains):
+    problem = load_problem(DATA / "fetch-problem.pddl", domains["fetch"])
+    with pytest.raises(PddlSemanticError, match="unknown predicate 'on'"):
+        compile_task(domains["fetch"], problem, Atom("on", ("cup01",)))
+
+
+@pytest.mark.parametrize(
+    ("code", "outcome"),
+    [
+        (0, PlanOutcome.SOLVED),
+        (12, PlanOutcome.UNSOLVABLE),
+        (22, PlanOutcome.OUT_OF_MEMORY),
+        (23, PlanOutcome.TIMEOUT),
+        (31, PlanOutcome.INVALID_INPUT),
+        (35, PlanOutcome.ERROR),
+        (-9, PlanOutcome.ERROR),
+    ],
+)
+def test_exit_codes(code, outcome):
+    assert outcome_of(code) is outcome
