@@ -568,6 +568,8 @@ class GoalMenu:
                     argument = self._argument(action, index, keep,
                                               self.describer.common_reference(keep.mask))
                     settled = before.settled if before.settled is not None else argument.settled
+                    if settled is Settled.AUTO:
+                        settled = Settled.UNIQUE  # the user's choice, now down to one object
                     argument = replace(argument, settled=settled, refined=True)
             arguments.append(argument)
             if argument.settled is None:

@@ -10,7 +10,8 @@ A partition of candidates ``C`` splits them by one building block of references:
   a non-functional predicate, is in several entries);
 - **nested** (functional feature ``symbol@position`` grouped by an attribute of its value
   object): ``position(x, y) ∧ vase(y)`` or ``position(x, y) ∧ colored(y, red)``; offered
-  only when the plain relation partition has too many entries to show.
+  only when the plain relation partition has too many entries to show, and only when
+  it forms at least two groups.
 
 An entry equal to the whole of ``C`` refines nothing and is dropped; a partition needs at
 least two non-empty parts (``other`` counts) to be offered.
@@ -221,6 +222,8 @@ class Partitioner:
             inner_codes = codes[values_of_candidates]
             grouped = inner_codes[inner_codes >= 0]
             sizes = [int(n) for n in np.bincount(grouped) if 0 < n < total]
+            if len(sizes) < 2:
+                continue  # one group only says "has a value", which `other` already does
             other = total - int(grouped.size)
             yield self._make(Kind.NESTED, f"{index.feature}/{inner}", sizes, other, weight,
                              feature=index.feature, inner=inner)

@@ -9,7 +9,9 @@ soon as none remains. So a description is as specific as needed to tell the obje
 from every other object of its type in the world, and no more. Attribute values are
 described the same way, ``nesting`` levels deep (the vocabulary's ``menu.nesting``); past
 that depth an unnamed value reads as its name's words. An object that no attribute set
-tells apart keeps all the attributes that helped.
+tells apart keeps all the attributes that helped. A distinguishing description is then
+pruned: an attribute the others make unnecessary is dropped (least preferred first), so none of
+the remaining ones can be left out.
 
 Descriptions are cached per world and vocabulary (a :class:`Describer` is built per world).
 """
@@ -103,9 +105,10 @@ class Describer:
         if self.named[index]:
             return Reference((IdentityAtom(name),))
         type_name = world.declared_type[name]
-        remaining = world.type_mask(type_name).copy()
-        remaining[index] = False
-        atoms: list[Atom] = [TypeAtom(type_name)]
+        distractors = world.type_mask(type_name).copy()
+        distractors[index] = False
+        remaining = distractors.copy()
+        chosen: list[tuple[FeatureIndex, int, np.ndarray]] = []
         for attribute in self._attributes:
             if not remaining.any():
                 break
@@ -115,8 +118,12 @@ class Describer:
             having = attribute.having(code)
             if (remaining & ~having).any():
                 remaining &= having
-                atoms.append(RelationAtom(attribute.feature.symbol, 0,
-                                          (ObjectTerm(attribute.values[code][0]),)))
+                chosen.append((attribute, code, having))
+        if not remaining.any():
+            chosen = _without_redundant(chosen, distractors)
+        atoms: list[Atom] = [TypeAtom(type_name)]
+        atoms.extend(RelationAtom(a.feature.symbol, 0, (ObjectTerm(a.values[code][0]),))
+                     for a, code, _ in chosen)
         return Reference(tuple(atoms))
 
     def presentable(self, atom: Atom) -> Atom:
@@ -238,4 +245,19 @@ class Describer:
 
 
 ANY_SLOT = object()
+
+
+def _without_redundant(chosen: list[tuple[FeatureIndex, int, np.ndarray]],
+                       distractors: np.ndarray) -> list[tuple[FeatureIndex, int, np.ndarray]]:
+    """Drop attributes the others make unnecessary, least preferred first, while the rest
+    still rules out every distractor (so no attribute of the result can be left out)."""
+    kept = list(chosen)
+    for item in reversed(list(kept)):
+        rest = [other for other in kept if other is not item]
+        remaining = distractors.copy()
+        for _, _, having in rest:
+            remaining &= having
+        if not remaining.any():
+            kept = rest
+    return kept
 
