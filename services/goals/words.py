@@ -9,7 +9,8 @@ soon as none remains. So a description is as specific as needed to tell the obje
 from every other object of its type in the world, and no more. Attribute values are
 described the same way, ``nesting`` levels deep (the vocabulary's ``menu.nesting``); past
 that depth an unnamed value reads as its name's words. An object that no attribute set
-tells apart keeps all the attributes that helped. A distinguishing description is then
+tells apart keeps all the attributes that helped and reads with "a" ("a red cup"); one
+that no attribute helps at all reads as its name's words. A distinguishing description is then
 pruned: an attribute the others make unnecessary is dropped (least preferred first), so none of
 the remaining ones can be left out.
 
@@ -95,7 +96,10 @@ class Describer:
             return words_of(name)
         reference = self.object_reference(index)
         rest = [a for a in reference.atoms if not isinstance(a, TypeAtom)]
-        return article(self._noun_phrase(reference.type_name, rest, depth - 1), unique=True)
+        unique = len(reference.denote(world)) == 1
+        if not unique and not rest:
+            return words_of(name)  # "the colour" would name nothing in particular
+        return article(self._noun_phrase(reference.type_name, rest, depth - 1), unique)
 
     def object_reference(self, index: int) -> Reference:
         """A reference to one object: its identity if it is named, else its declared type

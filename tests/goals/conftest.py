@@ -40,10 +40,3 @@ def world(problem: Problem) -> World:
 def session(problem: Problem, vocabulary: Vocabulary) -> GoalMenu:
     return GoalMenu(problem, vocabulary=vocabulary)
 
-
-def labels(menu: GoalMenu) -> list[str]:
-    return [e.label for e in menu.entries]
-
-
-def objects_by_label(menu: GoalMenu) -> dict[str, tuple[str, ...]]:
-    return {e.label: e.objects for e in menu.entries}
