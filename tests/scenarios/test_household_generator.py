@@ -111,3 +111,16 @@ def test_fixed_context_is_the_papers(domain):
     assert len(problem.objects_of_type("shape")) == 4
     assert len(problem.objects_of_type("color")) == 5
     assert state.value("at", ("omnirob",)) == "nowhere"
+
+
+@pytest.mark.integration
+def test_fast_downward_solves_a_sample_goal_on_a_generated_world(domain):
+    from services.pddl import PlanOutcome, compile_task, run_fast_downward
+    from services.pddl.model import And, Equals, FluentTerm
+
+    problem = parse_problem(household.generate(10, 0).to_pddl(), domain, "gen-10-0")
+    # Hand the first glass to the friend in the garden, wherever the robot starts.
+    goal = And((Equals(FluentTerm("position", ("glass1",)), "friend"),))
+    result = run_fast_downward(compile_task(domain, problem, goal))
+    assert result.outcome is PlanOutcome.SOLVED
+    assert [s.action for s in result.steps][-1] == "give"
