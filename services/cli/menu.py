@@ -46,6 +46,9 @@ def run(args: argparse.Namespace) -> int:
     except (PddlError, GoalsError) as error:
         print(f"refplan menu: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as error:
+        print(f"refplan menu: cannot read {error.filename}: {error.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     if args.json:
         return run_scripted(session, args.choose, sys.stdout)
     for choice in args.choose:

@@ -1,0 +1,87 @@
+"""`refplan menu`: scripted JSON lines, bad choices, and the interactive loop."""
+
+from __future__ import annotations
+
+import io
+import json
+
+import pytest
+
+from services.cli import menu as menu_command
+from services.cli.main import main
+
+from .conftest import MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY
+
+BASE = ["menu", "--domain", str(MINI_DOMAIN), "--problem", str(MINI_PROBLEM),
+        "--vocabulary", str(MINI_VOCABULARY)]
+
+
+def run_json(capsys: pytest.CaptureFixture[str], *choices: str) -> tuple[int, list[dict], str]:
+    argv = [*BASE, *[arg for c in choices for arg in ("--choose", c)], "--json"]
+    code = main(argv)
+    captured = capsys.readouterr()
+    return code, [json.loads(line) for line in captured.out.splitlines()], captured.err
+
+
+def test_one_json_line_per_menu_state(capsys: pytest.CaptureFixture[str]) -> None:
+    code, records, _ = run_json(capsys, "grasp", "with water", "on the table")
+    assert code == 0
+    assert [r["chosen"] for r in records] == [None, "grasp", "with water", "on the table"]
+    assert [e["label"] for e in records[0]["entries"]] == ["approach", "drop", "grasp", "move"]
+    water = records[1]["entries"][1]
+    assert water == {"index": 1, "kind": "refine", "label": "with water",
+                     "formula": "transportable(x) ∧ contains(x, water)",
+                     "words": "a cup with water", "objects": ["cup1", "cup3"]}
+    assert "goal" not in records[2]
+    goal = records[3]["goal"]
+    assert records[3]["complete"]
+    assert goal["pddl"] == "(= (position cup1) robby)"
+    assert all(b[:2] == ["robby", "cup1"] for b in goal["bindings"])
+
+
+def test_choices_by_index(capsys: pytest.CaptureFixture[str]) -> None:
+    code, records, _ = run_json(capsys, "2", "a")
+    assert code == 0
+    assert records[-1]["goal"]["pddl"] == "(exists (?t - transportable) (= (position ?t) robby))"
+
+
+def test_bad_choice_exits_2_naming_the_choice_and_entries(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    code, records, err = run_json(capsys, "grasp", "teleport")
+    assert code == 2
+    assert len(records) == 2  # the states before the bad choice
+    assert "'teleport'" in err and "1:with water" in err and "4:back" in err
+
+
+def test_default_vocabulary_for_a_domain_without_one(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["menu", "--domain", str(MINI_DOMAIN), "--problem", str(MINI_PROBLEM),
+                 "--choose", "grasp", "--json"])
+    records = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert code == 0
+    # Every object is named by its PDDL name, so the few candidates are simply listed.
+    assert [e["label"] for e in records[1]["entries"]] == [
+        "bottle1", "cup1", "cup2", "cup3", "rose", "any", "back"]
+
+
+def test_interactive_session_reaches_a_goal() -> None:
+    session = menu_command.open_session(MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY)
+    out = io.StringIO()
+    code = menu_command.run_interactive(session, io.StringIO("grasp\nnope\nb\n2\nother\n"), out)
+    text = out.getvalue()
+    assert code == 0
+    assert "no such entry: 'nope'" in text
+    assert "grasp: the robot; a transportable; some furniture" in text
+    assert "goal: (= (position rose) robby)" in text
+
+
+def test_interactive_quit() -> None:
+    session = menu_command.open_session(MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY)
+    out = io.StringIO()
+    assert menu_command.run_interactive(session, io.StringIO("q\n"), out) == 0
+    assert "what should the robot do?" in out.getvalue()
+
+
+def test_missing_file_is_reported(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["menu", "--domain", "nope.pddl", "--problem", str(MINI_PROBLEM), "--json"])
+    assert code == 1
+    assert "cannot read nope.pddl" in capsys.readouterr().err
