@@ -31,6 +31,7 @@ from services.pddl.model import (
     ROOT_TYPE,
     TRUE,
     Action,
+    Condition,
     Domain,
     Fact,
     Function,
@@ -370,3 +371,13 @@ def _init(section: SList | None, vocabulary: Vocabulary) -> State:
             atom = condition(node, vocabulary, {}, "in :init")
             facts.append(Fact(atom.predicate, atom.args))
     return State(facts)
+
+
+# --- a condition on its own -------------------------------------------------------------
+
+
+def parse_condition(text: str, problem: Problem, filename: str = "<goal>") -> Condition:
+    """Parse one condition (a goal typed by a person or a tool) over ``problem``'s
+    objects and its domain's vocabulary; errors are located in ``filename``."""
+    vocabulary = Vocabulary(problem.domain, problem.all_objects())
+    return condition(read(text, filename), vocabulary, {}, "in the goal")

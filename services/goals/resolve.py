@@ -1,0 +1,70 @@
+"""From a wire `Goal` to the PDDL condition that planner and executor test and plan for.
+
+A goal is either raw PDDL (`Goal.pddl`) or an action goal (`Goal.action` with one set of
+acceptable objects per parameter), compiled by `compile_goal` so that the planner picks
+the cheapest binding. Anything that does not check against the domain and the problem's
+objects raises `InvalidGoal` with a message that names the bad value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from schemas.goals import Goal
+from services.goals.goal import compile_goal
+from services.pddl import Condition, Fact, PddlError, Predicate, Problem, State
+from services.pddl.parser import parse_condition
+from services.pddl.semantics import holds
+
+
+class InvalidGoal(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class ResolvedGoal:
+    condition: Condition
+    extra_facts: tuple[Fact, ...] = ()  # the choice sets, added to the initial state
+    extra_predicates: tuple[Predicate, ...] = ()
+
+    def holds_in(self, state: State, problem: Problem) -> bool:
+        return holds(self.condition, state.with_facts(self.extra_facts), problem)
+
+
+def resolve_goal(goal: Goal, problem: Problem) -> ResolvedGoal:
+    """The condition of `goal` over `problem`; raises InvalidGoal saying what is wrong."""
+    if goal.action and goal.pddl and not goal.arguments:
+        raise InvalidGoal("a goal names either an action with arguments or a PDDL condition")
+    if not goal.action:
+        if not goal.pddl.strip():
+            raise InvalidGoal("empty goal: give a PDDL condition or an action with arguments")
+        try:
+            return ResolvedGoal(parse_condition(goal.pddl, problem))
+        except PddlError as error:
+            raise InvalidGoal(str(error)) from None
+    action = problem.domain.actions.get(goal.action)
+    if action is None:
+        raise InvalidGoal(
+            f"unknown action {goal.action!r} (known: {', '.join(sorted(problem.domain.actions))})"
+        )
+    if len(goal.arguments) != len(action.params):
+        raise InvalidGoal(
+            f"action {action.name!r} takes {len(action.params)} arguments "
+            f"({' '.join(p.name for p in action.params)}), "
+            f"got {len(goal.arguments)}"
+        )
+    sets = []
+    for param, argument in zip(action.params, goal.arguments, strict=True):
+        if not argument.objects:
+            raise InvalidGoal(f"{param.name} of {action.name!r}: no acceptable object")
+        allowed = problem.objects_of_type(param.type)
+        for obj in argument.objects:
+            if obj not in allowed:
+                what = problem.all_objects().get(obj)
+                kind = f"a {what}" if what else "unknown"
+                raise InvalidGoal(
+                    f"{param.name} of {action.name!r} must be a {param.type}: {obj!r} is {kind}"
+                )
+        sets.append(tuple(argument.objects))
+    compiled = compile_goal(problem, action, sets)
+    return ResolvedGoal(compiled.condition, compiled.facts, compiled.predicates)

@@ -1,0 +1,90 @@
+"""The planner service: plans requests against the kb's states, by revision."""
+
+from __future__ import annotations
+
+import collections
+import logging
+
+from schemas.errors import ErrorCode
+from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
+from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
+from services.pddl import Fact, State
+from services.planner.planning import Planner
+from services.runtime.bus import Bus, RequestError, ServiceError
+
+log = logging.getLogger("refplan.planner")
+KEPT_STATES = 64
+
+
+def state_of(world: WorldState) -> State:
+    return State(Fact(f.predicate, tuple(f.args)) for f in world.facts)
+
+
+class PlannerService:
+    def __init__(self, bus: Bus, planner: Planner) -> None:
+        self.bus = bus
+        self.planner = planner
+        self.states: collections.OrderedDict[int, State] = collections.OrderedDict()
+
+    def start(self) -> None:
+        self.bus.subscribe(KB_STATE, self.on_state)
+        self.bus.serve(PLANNER_PLAN, self.on_request)
+
+    def on_state(self, world: WorldState, _key: str) -> None:
+        self._keep(world)
+
+    def _keep(self, world: WorldState) -> None:
+        self.states[world.revision] = state_of(world)
+        self.states.move_to_end(world.revision)
+        while len(self.states) > KEPT_STATES:
+            self.states.popitem(last=False)
+
+    def state_at(self, revision: int) -> State:
+        state = self.states.get(revision)
+        if state is not None:
+            return state
+        try:  # published before this planner subscribed: ask the kb
+            world = self.bus.request(KB_QUERY, StateQuery(), timeout_s=5.0)
+        except RequestError as error:
+            raise ServiceError(
+                ErrorCode.UNAVAILABLE,
+                f"state revision {revision} unknown and the kb did not answer: "
+                f"{error.reply.detail}",
+            ) from None
+        self._keep(world)
+        if world.revision != revision:
+            raise ServiceError(
+                ErrorCode.NOT_FOUND,
+                f"state revision {revision} is not kept (kb is at revision "
+                f"{world.revision}; kept: {sorted(self.states)[:3]}...)",
+            )
+        return self.states[revision]
+
+    def on_request(self, request: PlanRequest, _key: str) -> PlanReply:
+        domain = self.planner.problem.domain.name
+        if request.domain != domain:
+            raise ServiceError(
+                ErrorCode.INVALID, f"this planner serves domain {domain!r}, not {request.domain!r}"
+            )
+        state = self.state_at(request.revision)
+        planned, cached = self.planner.plan(state, request.goal, request.time_limit_s)
+        plan_id = f"{request.goal_id or 'plan'}@{request.revision}"
+        log.info(
+            "%s at revision %d: %s, %d steps%s",
+            request.goal_id or "goal",
+            request.revision,
+            planned.outcome.value,
+            len(planned.steps),
+            " (cached)" if cached else "",
+        )
+        return PlanReply(
+            stamp_ns=request.stamp_ns,
+            outcome=planned.outcome,
+            revision=request.revision,
+            steps=planned.steps,
+            cost=planned.cost,
+            reason=planned.reason,
+            plan_id=plan_id,
+            goal_id=request.goal_id,
+            cached=cached,
+        )
