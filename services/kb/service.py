@@ -105,17 +105,14 @@ class KbService:
         return self._publish(change, update.cause, update.source)
 
     def on_skill_event(self, event: SkillEvent, _key: str) -> None:
+        """Track the running skill, so the changes it makes are judged expected. Its
+        effects themselves arrive as updates from whoever runs the skill."""
         self.stamp_ns = max(self.stamp_ns, event.stamp_ns)
         try:
             match event.status:
                 case SkillStatus.STARTED:
                     self.kb.skill_started(event.skill_id, event.action, tuple(event.args))
-                case SkillStatus.SUCCEEDED:
-                    running = self.kb.running
-                    if running is not None and running.skill_id == event.skill_id:
-                        self._apply(running.adds, running.deletes, DeltaCause.SKILL, "skill")
-                    self.kb.skill_ended(event.skill_id)
-                case SkillStatus.FAILED:
+                case SkillStatus.SUCCEEDED | SkillStatus.FAILED:
                     self.kb.skill_ended(event.skill_id)
         except KbError as error:
             log.warning("ignoring skill event %s: %s", event.skill_id, error)

@@ -11,15 +11,19 @@ CUP_LEFT = Fact("position", ("cup1", "shelf-left"))
 CUP_RIGHT = Fact("position", ("cup1", "shelf-right"))
 
 
-@pytest.mark.parametrize(("fact", "message"), [
-    (Fact("positon", ("cup1", "shelf-right")), "unknown predicate or function 'positon'"),
-    (Fact("position", ("cup1",)), "'position' takes 2 arguments, got 1"),
-    (Fact("position", ("cup9", "shelf-right")), "unknown object 'cup9' (argument 1)"),
-    (Fact("position", ("cup1", "red")), "argument 2 'red' is a color, not a base"),
-    (Fact("arm-empty", ("me",)), "argument 1 'me' is a human, not a robot"),
-])
-def test_invalid_updates_are_rejected_and_change_nothing(kb: KnowledgeBase, fact: Fact,
-                                                         message: str) -> None:
+@pytest.mark.parametrize(
+    ("fact", "message"),
+    [
+        (Fact("positon", ("cup1", "shelf-right")), "unknown predicate or function 'positon'"),
+        (Fact("position", ("cup1",)), "'position' takes 2 arguments, got 1"),
+        (Fact("position", ("cup9", "shelf-right")), "unknown object 'cup9' (argument 1)"),
+        (Fact("position", ("cup1", "red")), "argument 2 'red' is a color, not a base"),
+        (Fact("arm-empty", ("me",)), "argument 1 'me' is a human, not a robot"),
+    ],
+)
+def test_invalid_updates_are_rejected_and_change_nothing(
+    kb: KnowledgeBase, fact: Fact, message: str
+) -> None:
     before = kb.state
     with pytest.raises(KbError, match=message.replace("(", r"\(").replace(")", r"\)")):
         kb.apply(add=[CUP_RIGHT, fact])
@@ -66,7 +70,9 @@ def test_changes_predicted_by_the_running_skill_are_expected(kb: KnowledgeBase) 
 def test_matching_filters_by_pattern(kb: KnowledgeBase) -> None:
     assert kb.matching("position", ("cup1",)) == [CUP_LEFT]
     assert kb.matching("in", ("", "pantry")) == [
-        Fact("in", ("omnirob", "pantry")), Fact("in", ("shelf-left", "pantry")),
-        Fact("in", ("shelf-right", "pantry"))]
+        Fact("in", ("omnirob", "pantry")),
+        Fact("in", ("shelf-left", "pantry")),
+        Fact("in", ("shelf-right", "pantry")),
+    ]
     with pytest.raises(KbError, match="unknown predicate or function 'nope'"):
         kb.matching("nope", ())

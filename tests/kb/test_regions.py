@@ -50,7 +50,9 @@ def test_a_pending_move_survives_a_belief_that_did_not_change(tracker: Placement
 
 def test_region_map_errors_name_file_and_value(tmp_path: Path) -> None:
     path = tmp_path / "bad.toml"
-    path.write_text('confirm_frames = 0\n[[regions]]\nbase = "a"\nmin_m = [0,0,0]\nmax_m = [1,1,1]\n')
+    path.write_text(
+        'confirm_frames = 0\n[[regions]]\nbase = "a"\nmin_m = [0,0,0]\nmax_m = [1,1,1]\n'
+    )
     with pytest.raises(ConfigError, match="confirm_frames must be >= 1, got 0"):
         load_region_map(path)
     path.write_text('[[regions]]\nbase = "a"\nmin = [0,0,0]\n')

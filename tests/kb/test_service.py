@@ -36,8 +36,9 @@ class Rig:
         self.client.subscribe(KB_DELTA, lambda delta, key: self.deltas.append(delta))
         self.journal = Journal(run_dir / "kb", snapshot_every=2)
         kb = resume(KnowledgeBase(domain, problem), self.journal)
-        self.service = KbService(self.kb_bus, kb, journal=self.journal,
-                                 region_map=load_region_map(REGIONS))
+        self.service = KbService(
+            self.kb_bus, kb, journal=self.journal, region_map=load_region_map(REGIONS)
+        )
         self.service.start()
 
     def close(self) -> None:
@@ -63,15 +64,25 @@ def test_update_publishes_a_delta_and_query_sees_it(rig: Rig) -> None:
     assert state.revision == 1 and state.facts == (CUP_RIGHT,)
 
 
-@pytest.mark.parametrize(("update", "code", "detail"), [
-    (StateUpdate(add=(Fact(predicate="position", args=("cup7", "shelf-right")),)),
-     ErrorCode.INVALID, "unknown object 'cup7'"),
-    (StateUpdate(add=(Fact(predicate="flying", args=("cup1",)),)), ErrorCode.INVALID,
-     "unknown predicate or function 'flying'"),
-    (StateUpdate(add=(CUP_RIGHT,), base_revision=3), ErrorCode.CONFLICT, "stale update"),
-])
-def test_bad_updates_get_typed_errors_and_change_nothing(rig: Rig, update: StateUpdate,
-                                                         code: ErrorCode, detail: str) -> None:
+@pytest.mark.parametrize(
+    ("update", "code", "detail"),
+    [
+        (
+            StateUpdate(add=(Fact(predicate="position", args=("cup7", "shelf-right")),)),
+            ErrorCode.INVALID,
+            "unknown object 'cup7'",
+        ),
+        (
+            StateUpdate(add=(Fact(predicate="flying", args=("cup1",)),)),
+            ErrorCode.INVALID,
+            "unknown predicate or function 'flying'",
+        ),
+        (StateUpdate(add=(CUP_RIGHT,), base_revision=3), ErrorCode.CONFLICT, "stale update"),
+    ],
+)
+def test_bad_updates_get_typed_errors_and_change_nothing(
+    rig: Rig, update: StateUpdate, code: ErrorCode, detail: str
+) -> None:
     with pytest.raises(RequestError) as error:
         rig.client.request(KB_UPDATE, update)
     assert error.value.code == code and detail in error.value.reply.detail
@@ -96,24 +107,26 @@ def test_garbage_on_every_kb_key_changes_nothing(rig: Rig) -> None:
     assert rejected == sum(rig.kb_bus.malformed[k] for k in requests) > 600
 
 
-def test_skill_success_applies_the_predicted_effects_as_expected(rig: Rig) -> None:
-    done = threading.Event()
-    rig.client.subscribe(KB_DELTA, lambda delta, key: done.set())
+def test_updates_while_a_skill_runs_are_expected_if_it_predicts_them(rig: Rig) -> None:
     args = ("omnirob", "shelf-left", "pantry")
-    rig.client.publish(SIM_SKILL_EVENTS, SkillEvent(skill_id="k1", status=SkillStatus.STARTED,
-                                                    step=1, action="approach", args=args))
-    rig.client.publish(SIM_SKILL_EVENTS, SkillEvent(skill_id="k1", status=SkillStatus.SUCCEEDED,
-                                                    step=9, action="approach", args=args))
-    assert done.wait(2)
-    (delta,) = rig.deltas
+    started = SkillEvent(skill_id="k1", status=SkillStatus.STARTED, step=1, action="approach",
+                         args=args)
+    rig.client.publish(SIM_SKILL_EVENTS, started)
+    at_shelf = Fact(predicate="at", args=("omnirob", "shelf-left"))
+
+    # The in-memory bus delivers to the kb in order: the event is handled first.
+    delta = rig.client.request(KB_UPDATE, StateUpdate(add=(at_shelf,), cause=DeltaCause.SKILL,
+                                                      skill_id="k1"))
     assert delta.cause == DeltaCause.SKILL and delta.expected and delta.skill_id == "k1"
-    assert delta.added == (Fact(predicate="at", args=("omnirob", "shelf-left")),)
+    moved = rig.client.request(KB_UPDATE, StateUpdate(add=(CUP_RIGHT,)))
+    assert not moved.expected, "a person moving the cup is no effect of the approach"
 
 
 def test_observations_move_the_cup_after_confirmation(rig: Rig) -> None:
     def frame(step: int, x: float) -> ObjectObservations:
-        seen = ObjectObservation(object="cup1", marker_id=3, pose=Pose(position=(x, 0.2, 0.6)),
-                                 position_sigma_m=0.002)
+        seen = ObjectObservation(
+            object="cup1", marker_id=3, pose=Pose(position=(x, 0.2, 0.6)), position_sigma_m=0.002
+        )
         return ObjectObservations(camera="front", step=step, objects=(seen,), stamp_ns=step * 10)
 
     for step in range(3):
@@ -124,12 +137,14 @@ def test_observations_move_the_cup_after_confirmation(rig: Rig) -> None:
     assert delta.added == (CUP_RIGHT,) and delta.stamp_ns == 20
 
 
-def test_a_restarted_kb_resumes_at_the_same_revision(domain: Domain, problem: Problem,
-                                                     tmp_path: Path) -> None:
+def test_a_restarted_kb_resumes_at_the_same_revision(
+    domain: Domain, problem: Problem, tmp_path: Path
+) -> None:
     first = Rig(domain, problem, tmp_path)
     for target in ("shelf-right", "shelf-left", "dining-table"):
-        first.client.request(KB_UPDATE, StateUpdate(
-            add=(Fact(predicate="position", args=("cup1", target)),)))
+        first.client.request(
+            KB_UPDATE, StateUpdate(add=(Fact(predicate="position", args=("cup1", target)),))
+        )
     before = first.client.request(KB_QUERY, StateQuery())
     first.close()
     second = Rig(domain, problem, tmp_path)
@@ -141,8 +156,9 @@ def test_a_restarted_kb_resumes_at_the_same_revision(domain: Domain, problem: Pr
         second.close()
 
 
-def test_a_torn_journal_line_is_dropped_and_appends_stay_clean(domain: Domain, problem: Problem,
-                                                               tmp_path: Path) -> None:
+def test_a_torn_journal_line_is_dropped_and_appends_stay_clean(
+    domain: Domain, problem: Problem, tmp_path: Path
+) -> None:
     first = Rig(domain, problem, tmp_path)
     first.client.request(KB_UPDATE, StateUpdate(add=(CUP_RIGHT,)))
     first.close()
@@ -151,8 +167,9 @@ def test_a_torn_journal_line_is_dropped_and_appends_stay_clean(domain: Domain, p
     second = Rig(domain, problem, tmp_path)
     try:
         assert second.client.request(KB_QUERY, StateQuery()).revision == 1
-        second.client.request(KB_UPDATE, StateUpdate(
-            add=(Fact(predicate="position", args=("cup1", "dining-table")),)))
+        second.client.request(
+            KB_UPDATE, StateUpdate(add=(Fact(predicate="position", args=("cup1", "dining-table")),))
+        )
     finally:
         second.close()
     third = Rig(domain, problem, tmp_path)
