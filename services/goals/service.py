@@ -1,0 +1,140 @@
+"""The goals service: the bus adapter of `SessionTable` (menu requests and kb states in,
+menu views out).
+
+Rules
+    - GOALS_SESSION answers every request with the session's `MenuView`; an unknown
+      session is NOT_FOUND, a choice not on the menu or a bad session id INVALID (naming
+      the choice and the valid entries), a full table UNAVAILABLE.
+    - Every change of a session (open, choose, back, rebase) is also published on
+      `goals/menu/<session_id>`; closing publishes nothing.
+    - The world is the kb's latest `WorldState` (KB_STATE). At start the service asks
+      KB_QUERY once; until the kb answers or publishes, sessions use the problem's
+      initial state. The start-up answer is used only if no published state came first
+      (a published state is never older than an answer given before it).
+    - A state of another domain or with other objects than the problem's is refused
+      (logged): the sessions' references would name objects that do not exist.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from schemas.errors import ErrorCode
+from schemas.goals import (
+    GOALS_MENU,
+    GOALS_SESSION,
+    MenuBack,
+    MenuChoose,
+    MenuClose,
+    MenuOpen,
+    MenuRequest,
+    MenuView,
+)
+from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
+from services.goals.sessions import (
+    BadChoice,
+    BadSessionId,
+    SessionTable,
+    TooManySessions,
+    UnknownSession,
+)
+from services.pddl import Fact, State
+from services.runtime.bus import Bus, RequestError, ServiceError
+
+log = logging.getLogger("refplan.goals")
+
+
+def state_of(world: WorldState) -> State:
+    return State(Fact(f.predicate, tuple(f.args)) for f in world.facts)
+
+
+class GoalsService:
+    def __init__(self, bus: Bus, table: SessionTable) -> None:
+        self.bus = bus
+        self.table = table
+        self.states_seen = 0
+        problem = table.problem
+        self._objects = dict(problem.all_objects())
+        self._domain = problem.domain.name
+
+    def start(self) -> None:
+        self.bus.subscribe(KB_STATE, self.on_state)
+        self.bus.serve(GOALS_SESSION, self.on_request)
+
+    def catch_up(self, timeout_s: float = 2.0) -> bool:
+        """Ask the kb for its state (from outside the dispatcher); False if it is not up."""
+        try:
+            world = self.bus.request(KB_QUERY, StateQuery(), timeout_s=timeout_s)
+        except RequestError as error:
+            log.info(
+                "kb did not answer (%s): starting from the problem's initial state",
+                error.reply.detail,
+            )
+            return False
+        self.bus.dispatcher.submit(lambda: self._first_state(world))
+        return True
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _first_state(self, world: WorldState) -> None:
+        if self.states_seen == 0:
+            self.on_state(world, "")
+
+    def on_state(self, world: WorldState, _key: str) -> None:
+        problem = self.refusal(world)
+        if problem:
+            log.warning("kb state at revision %d refused: %s", world.revision, problem)
+            return
+        if self.states_seen and world.revision < self.table.revision:
+            log.warning(
+                "kb went back from revision %d to %d (restarted?): following it",
+                self.table.revision,
+                world.revision,
+            )
+        self.states_seen += 1
+        views = self.table.update(state_of(world), world.revision, world.stamp_ns)
+        if views:
+            log.info("revision %d: %d session(s) rebased", world.revision, len(views))
+        for view in views:
+            self._push(view)
+
+    def refusal(self, world: WorldState) -> str:
+        """Why `world` cannot be the sessions' world ("" if it can)."""
+        if world.domain != self._domain:
+            return f"domain {world.domain!r}, this service serves {self._domain!r}"
+        if world.objects != self._objects:
+            extra = sorted(set(world.objects) - set(self._objects))
+            missing = sorted(set(self._objects) - set(world.objects))
+            retyped = sorted(
+                o
+                for o in set(world.objects) & set(self._objects)
+                if world.objects[o] != self._objects[o]
+            )
+            return (
+                f"objects differ from problem {self.table.problem.name!r}: "
+                f"unknown {extra[:5]}, missing {missing[:5]}, other type {retyped[:5]}"
+            )
+        return ""
+
+    def on_request(self, request: MenuRequest, _key: str) -> MenuView:
+        try:
+            match request:
+                case MenuOpen(session_id=session_id):
+                    view = self.table.open(session_id)
+                case MenuChoose(session_id=session_id, entry=entry):
+                    view = self.table.choose(session_id, entry)
+                case MenuBack(session_id=session_id):
+                    view = self.table.back(session_id)
+                case MenuClose(session_id=session_id):
+                    return self.table.close(session_id)
+        except UnknownSession as error:
+            raise ServiceError(ErrorCode.NOT_FOUND, str(error)) from None
+        except (BadChoice, BadSessionId) as error:
+            raise ServiceError(ErrorCode.INVALID, str(error)) from None
+        except TooManySessions as error:
+            raise ServiceError(ErrorCode.UNAVAILABLE, str(error)) from None
+        self._push(view)
+        return view
+
+    # -- outputs ---------------------------------------------------------------------------
+    def _push(self, view: MenuView) -> None:
+        self.bus.publish(GOALS_MENU, view, view.session_id)
