@@ -25,8 +25,16 @@ Sessions (``services.goals.menu``)
     - ``menu.rebase(state) -> RebaseReport``: ``outcomes`` of ``ChoiceKept``,
       ``ChoiceNarrowed``, ``ChoiceImpossible``, ``ActionImpossible``; ``.impossible``.
 
-Step counts (``services.goals.optimal``)
-    ``optimal_steps(menu_or_problem..., target)`` and ``greedy_steps(...)``: see that module.
+Step counts (``services.goals.optimal``; a step is one selection: action, entry, other,
+any or back)
+    ``greedy_steps(menu, target) -> StepCount`` and ``optimal_steps(menu, target)``:
+    ``target`` has ``action`` and ``arguments`` (parameter name without ``?`` -> accepted
+    objects, or None), like ``services.scenarios.catalogue.TargetGoal``. ``StepCount``
+    has ``steps`` (None if unreachable), ``per_parameter`` and ``reason``. Greedy walks
+    the menu as built; optimal lets every step use the best offerable partition for this
+    target (so optimal <= greedy per goal). ``tree_steps(menu.partitioner, mask, greedy)
+    -> TreeSteps(mean, depths)`` is the decision-tree view over one argument's
+    candidates: the greedy tree, or the one tree minimising the mean over all targets.
 
 Building blocks
     ``references`` (atoms, ``Reference``, denotation, formulas), ``world`` (the state
@@ -52,6 +60,14 @@ from services.goals.menu import (
     RebaseReport,
     Settled,
 )
+from services.goals.optimal import (
+    StepCount,
+    Target,
+    TreeSteps,
+    greedy_steps,
+    optimal_steps,
+    tree_steps,
+)
 from services.goals.reachability import Reachability, TypedReachability
 from services.goals.references import Reference
 from services.goals.vocabulary import Vocabulary
@@ -76,8 +92,14 @@ __all__ = [
     "Reference",
     "SessionError",
     "Settled",
+    "StepCount",
+    "Target",
+    "TreeSteps",
     "TypedReachability",
     "Vocabulary",
     "VocabularyError",
     "compile_goal",
+    "greedy_steps",
+    "optimal_steps",
+    "tree_steps",
 ]

@@ -197,45 +197,76 @@ def _goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool) -> StepCount:
 # --- whole menu trees -----------------------------------------------------------------------
 
 
+@dataclass(frozen=True, slots=True)
+class TreeSteps:
+    """A whole menu tree over one argument's candidates: the mean steps over all targets
+    and each target's own depth (object name -> steps)."""
+
+    mean: float
+    depths: Mapping[str, int]
+
+
 def mean_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> float:
-    """Mean steps to single out each candidate (every object of ``candidates`` an equally
-    likely target), in the greedy menu tree or in the menu tree that minimises this mean.
+    """The mean of :func:`tree_steps`."""
+    return tree_steps(partitioner, candidates, greedy).mean
+
+
+def tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> TreeSteps:
+    """Steps to single out each candidate (every object of ``candidates`` an equally
+    likely target), in the greedy menu tree or in the menu tree that minimises the mean.
 
     This is the decision-tree view of the menu: one tree serves every target, so unlike
-    :func:`optimal_steps` the optimal tree cannot specialise to a target. A target
-    reaches a leaf when its set is terminal (one object, or nothing splits it). In a
-    partition whose entries overlap, a target follows the first entry holding it (menu
-    order), and the subtree below an entry serves just the targets routed to it; the
-    memo is keyed on (set, routed targets), so the minimum is exact under that rule.
+    :func:`optimal_steps` the optimal tree cannot specialise to a target, and a single
+    target may sit deeper in it than in the greedy tree (only the mean is minimal). A
+    target reaches a leaf when its set is terminal (one object, or nothing splits it).
+    In a partition whose entries overlap, a target follows the first entry holding it
+    (menu order), and the subtree below an entry serves just the targets routed to it;
+    the memo is keyed on (set, routed targets), so the minimum is exact under that rule.
     """
     total = int(np.count_nonzero(candidates))
+    world = partitioner.world
     if total == 0:
-        return 0.0
-    memo: dict[tuple[bytes, bytes], int] = {}
+        return TreeSteps(0.0, {})
+    memo: dict[tuple[bytes, bytes], tuple[int, object]] = {}
+
+    def routes(node: Mask, routed: Mask, option: object) -> list[tuple[Mask, Mask]]:
+        partition = partitioner.materialize(option, node)  # type: ignore[arg-type]
+        remaining = routed.copy()
+        result = []
+        for part in (*[p.mask for p in partition.parts], partition.other):
+            here = part & remaining
+            remaining &= ~part
+            if here.any():
+                result.append((part, here))
+        return result
 
     def cost(node: Mask, routed: Mask) -> int:
         key = (np.packbits(node).tobytes(), np.packbits(routed).tobytes())
         if key in memo:
-            return memo[key]
+            return memo[key][0]
         options = partitioner.options(node) if np.count_nonzero(node) > 1 else []
         if greedy:
             options = options[:1]
-        best: int | None = None
+        best: tuple[int, object] = (0, None)
         for option in options:
-            partition = partitioner.materialize(option, node)
-            remaining = routed.copy()
             steps = 0
-            for part in (*[p.mask for p in partition.parts], partition.other):
-                here = part & remaining
-                remaining &= ~part
-                count = int(np.count_nonzero(here))
-                if count:
-                    steps += count + cost(part, here)
-                if best is not None and steps >= best:
+            for part, here in routes(node, routed, option):
+                steps += int(np.count_nonzero(here)) + cost(part, here)
+                if best[1] is not None and steps >= best[0]:
                     break
-            if best is None or steps < best:
-                best = steps
-        memo[key] = best or 0
-        return memo[key]
+            if best[1] is None or steps < best[0]:
+                best = (steps, option)
+        memo[key] = best
+        return best[0]
 
-    return cost(candidates, candidates) / total
+    mean = cost(candidates, candidates) / total
+    depths: dict[str, int] = {}
+    stack = [(candidates, candidates, 0)]
+    while stack:
+        node, routed, depth = stack.pop()
+        option = memo[(np.packbits(node).tobytes(), np.packbits(routed).tobytes())][1]
+        if option is None:
+            depths.update((name, depth) for name in world.wrap(routed).names())
+            continue
+        stack.extend((part, here, depth + 1) for part, here in routes(node, routed, option))
+    return TreeSteps(mean, dict(sorted(depths.items())))

@@ -15,6 +15,7 @@ from services.goals.optimal import (
     greedy_steps,
     mean_tree_steps,
     optimal_steps,
+    tree_steps,
 )
 
 
@@ -80,3 +81,10 @@ def test_optimal_tree_never_loses_to_greedy(session: GoalMenu) -> None:
         mask = world.objects(names).mask
         assert (mean_tree_steps(session.partitioner, mask, greedy=False)
                 <= mean_tree_steps(session.partitioner, mask, greedy=True))
+
+
+def test_tree_depths_per_target(session: GoalMenu) -> None:
+    things = session.world.of_type("transportable").mask
+    tree = tree_steps(session.partitioner, things, greedy=True)
+    assert tree.depths == {"bottle1": 2, "cup1": 2, "cup2": 2, "cup3": 2, "rose": 1}
+    assert tree.mean == pytest.approx(sum(tree.depths.values()) / 5)
