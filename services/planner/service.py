@@ -8,16 +8,13 @@ import logging
 from schemas.errors import ErrorCode
 from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
-from services.pddl import Fact, State
+from services.kb.client import state_of
+from services.pddl import State
 from services.planner.planning import Planner
 from services.runtime.bus import Bus, RequestError, ServiceError
 
 log = logging.getLogger("refplan.planner")
 KEPT_STATES = 64
-
-
-def state_of(world: WorldState) -> State:
-    return State(Fact(f.predicate, tuple(f.args)) for f in world.facts)
 
 
 class PlannerService:

@@ -1,0 +1,219 @@
+"""The executor service: goals in, plans from the planner, skills to the robot, events out.
+
+The adapter keeps the world in step with the kb (applying each delta in revision order,
+asking the kb for the whole state after a gap) and turns the commands of the current
+`Execution` into bus calls. The active goal is kept in the run's folder, so a restarted
+executor takes it up again and replans it from the world as it then is.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from pathlib import Path
+
+import msgspec
+
+from schemas.errors import ErrorCode
+from schemas.execution import (
+    EXECUTOR_EVENTS,
+    EXECUTOR_GOAL,
+    CancelGoal,
+    ExecutionEvent,
+    GoalAccepted,
+    GoalFailed,
+    SubmitGoal,
+)
+from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
+from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall, SkillEvent
+from schemas.world import KB_DELTA, WorldDelta
+from services.executor.execution import CallSkill, Command, Emit, Execution, Phase, RequestPlan
+from services.goals.resolve import InvalidGoal, resolve_goal
+from services.kb.client import WorldMirror
+from services.pddl import Problem
+from services.runtime.bus import Bus, RequestError, ServiceError
+
+log = logging.getLogger("refplan.executor")
+
+PLAN_ATTEMPTS = 3  # a planner that is restarting gets this many tries
+ACTIVE_GOAL_FILE = "active-goal.json"
+
+
+class ExecutorService:
+    def __init__(
+        self,
+        bus: Bus,
+        problem: Problem,
+        *,
+        run_dir: Path | None = None,
+        max_replans: int = 10,
+        plan_timeout_s: float = 60.0,
+    ) -> None:
+        self.bus = bus
+        self.problem = problem
+        self.max_replans = max_replans
+        self.plan_timeout_s = plan_timeout_s
+        self.folder = run_dir / "executor" if run_dir else None
+        self.world = WorldMirror(bus, problem.init)
+        self.execution: Execution | None = None
+        self.request: SubmitGoal | None = None
+
+    # -- start-up ------------------------------------------------------------------------
+    def start(self) -> None:
+        self.bus.subscribe(KB_DELTA, self.on_delta)
+        self.bus.subscribe(SIM_SKILL_EVENTS, self.on_skill_event)
+        self.bus.serve(EXECUTOR_GOAL, self.on_goal)
+
+    def resume(self) -> None:
+        """Take up the goal a previous executor process was working on, if any."""
+        path = self._active_path()
+        if path is None or not path.exists():
+            return
+        request = msgspec.json.decode(path.read_bytes(), type=SubmitGoal)
+        log.info("resuming goal %s after a restart", request.goal_id)
+        self.bus.dispatcher.submit(lambda: self._begin(request))
+
+    # -- inputs --------------------------------------------------------------------------
+    def on_goal(self, message: SubmitGoal | CancelGoal, _key: str) -> GoalAccepted:
+        match message:
+            case SubmitGoal():
+                return self._submit(message)
+            case CancelGoal(goal_id=goal_id):
+                if self.execution is None or self.execution.goal_id != goal_id:
+                    raise ServiceError(ErrorCode.NOT_FOUND, f"no active goal {goal_id!r}")
+                self._run(self.execution.cancel())
+                return GoalAccepted(goal_id=goal_id)
+        raise ServiceError(ErrorCode.INVALID, f"unexpected request {type(message).__name__}")
+
+    def _submit(self, request: SubmitGoal) -> GoalAccepted:
+        if self.execution is not None and self.execution.phase is not Phase.DONE:
+            raise ServiceError(
+                ErrorCode.CONFLICT, f"busy with goal {self.execution.goal_id!r}; cancel it first"
+            )
+        if not request.goal_id:
+            raise ServiceError(ErrorCode.INVALID, "a goal needs a goal_id")
+        try:
+            resolve_goal(request.goal, self.problem)
+        except InvalidGoal as error:
+            raise ServiceError(ErrorCode.INVALID, f"goal {request.goal_id!r}: {error}") from None
+        self._remember(request)
+        # Reply first; planning starts right after, on the same dispatcher.
+        self.bus.dispatcher.submit(lambda: self._begin(request))
+        return GoalAccepted(goal_id=request.goal_id, stamp_ns=request.stamp_ns)
+
+    def _begin(self, request: SubmitGoal) -> None:
+        if self.world.revision < 0 and not self.world.fetch():
+            failed = GoalFailed(outcome=PlanOutcome.ERROR, reason="the kb is not reachable")
+            self._emit_for(request.goal_id, [Emit(failed)])
+            self._forget()
+            return
+        resolved = resolve_goal(request.goal, self.problem.with_init(self.world.state))
+        self.request = request
+        self.execution = Execution(
+            goal_id=request.goal_id,
+            goal=resolved,
+            problem=self.problem,
+            state=self.world.state,
+            revision=self.world.revision,
+            max_replans=self.max_replans,
+        )
+        self._run(self.execution.start())
+
+    def on_delta(self, delta: WorldDelta, _key: str) -> None:
+        if self.world.apply(delta) and self._active():
+            assert self.execution is not None
+            self._run(
+                self.execution.on_world(self.world.state, self.world.revision, delta.expected)
+            )
+
+    def on_skill_event(self, event: SkillEvent, _key: str) -> None:
+        if self._active():
+            assert self.execution is not None
+            self._run(self.execution.on_skill_event(event))
+
+    def _active(self) -> bool:
+        return self.execution is not None and self.execution.phase is not Phase.DONE
+
+    # -- commands ------------------------------------------------------------------------
+    def _run(self, commands: list[Command]) -> None:
+        execution = self.execution
+        assert execution is not None
+        queue = list(commands)
+        while queue:
+            command = queue.pop(0)
+            match command:
+                case Emit():
+                    self._emit_for(execution.goal_id, [command])
+                case RequestPlan(revision=revision):
+                    queue.extend(self._plan(execution, revision))
+                case CallSkill(skill_id=skill_id, step=step):
+                    queue.extend(self._call_skill(execution, skill_id, step))
+        if execution.phase is Phase.DONE:
+            self._forget()
+
+    def _plan(self, execution: Execution, revision: int) -> list[Command]:
+        assert self.request is not None
+        request = PlanRequest(
+            stamp_ns=self.bus.handling_stamp_ns,
+            domain=self.problem.domain.name,
+            revision=revision,
+            goal=self.request.goal,
+            goal_id=execution.goal_id,
+        )
+        last = ""
+        for _attempt in range(PLAN_ATTEMPTS):
+            try:
+                reply = self.bus.request(PLANNER_PLAN, request, timeout_s=self.plan_timeout_s)
+            except RequestError as error:
+                last = f"{error.code.value}: {error.reply.detail}"
+                if error.code in (ErrorCode.TIMEOUT, ErrorCode.UNAVAILABLE):
+                    continue
+                break
+            return execution.on_plan(reply)
+        return execution.on_plan_error(PlanOutcome.ERROR, f"the planner failed: {last}")
+
+    def _call_skill(self, execution: Execution, skill_id: str, step: object) -> list[Command]:
+        call = SkillCall(
+            stamp_ns=self.bus.handling_stamp_ns,
+            skill_id=skill_id,
+            action=step.action,
+            args=step.args,  # type: ignore[attr-defined]
+            plan_id=execution.plan.plan_id if execution.plan else "",
+            goal_id=execution.goal_id,
+        )
+        try:
+            self.bus.request(SIM_SKILL, call, timeout_s=10.0)
+        except RequestError as error:
+            busy = error.code is ErrorCode.CONFLICT
+            return execution.on_skill_rejected(skill_id, error.reply.detail, busy)
+        return []
+
+    def _emit_for(self, goal_id: str, commands: list[Emit]) -> None:
+        for command in commands:
+            log.info("%s: %s", goal_id, type(command.event).__name__)
+            self.bus.publish(
+                EXECUTOR_EVENTS,
+                ExecutionEvent(
+                    stamp_ns=self.bus.handling_stamp_ns,
+                    goal_id=goal_id,
+                    event=command.event,
+                    run_id=os.environ.get("REFPLAN_RUN_ID", ""),
+                ),
+            )
+
+    # -- the active goal on disk ---------------------------------------------------------
+    def _active_path(self) -> Path | None:
+        return self.folder / ACTIVE_GOAL_FILE if self.folder else None
+
+    def _remember(self, request: SubmitGoal) -> None:
+        path = self._active_path()
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(".tmp")
+            tmp.write_bytes(msgspec.json.encode(request))
+            os.replace(tmp, path)
+
+    def _forget(self) -> None:
+        path = self._active_path()
+        if path is not None:
+            path.unlink(missing_ok=True)
