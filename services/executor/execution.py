@@ -107,6 +107,7 @@ class Execution:
     state: State
     revision: int
     max_replans: int = DEFAULT_MAX_REPLANS
+    skill_prefix: str = ""  # skill ids are <prefix>/<n>; default: the goal id
     phase: Phase = Phase.PLANNING
     plan: PlanReply | None = None
     index: int = 0  # the step being executed or next
@@ -146,7 +147,8 @@ class Execution:
         return self._finish(GoalFailed(outcome=outcome, reason=reason))
 
     def on_world(self, state: State, revision: int, expected: bool) -> list[Command]:
-        """A new kb revision; `expected`: every change was the running skill's effect."""
+        """A new kb revision; `expected`: every change was an effect of this execution's
+        running skill (the caller checks the delta's skill id)."""
         self.state, self.revision = state, revision
         if self.phase is Phase.DONE:
             return []
@@ -220,7 +222,7 @@ class Execution:
                 f"at revision {self.revision}",
             )
         self.skill_count += 1
-        self.skill_id = f"{self.goal_id}/{self.skill_count}"
+        self.skill_id = f"{self.skill_prefix or self.goal_id}/{self.skill_count}"
         self.skill_succeeded = False
         return [
             Emit(

@@ -39,6 +39,19 @@ PLAN_ATTEMPTS = 3  # a planner that is restarting gets this many tries
 ACTIVE_GOAL_FILE = "active-goal.json"
 
 
+class ActiveGoal(msgspec.Struct, frozen=True, kw_only=True):
+    """The goal being worked on, as kept on disk; `attempt` counts executor restarts."""
+
+    request: SubmitGoal
+    attempt: int = 0
+
+    @property
+    def skill_prefix(self) -> str:
+        # Skills of an earlier attempt may still run: new ids must not collide with them.
+        goal_id = self.request.goal_id
+        return goal_id if self.attempt == 0 else f"{goal_id}~{self.attempt}"
+
+
 class ExecutorService:
     def __init__(
         self,
@@ -69,9 +82,13 @@ class ExecutorService:
         path = self._active_path()
         if path is None or not path.exists():
             return
-        request = msgspec.json.decode(path.read_bytes(), type=SubmitGoal)
-        log.info("resuming goal %s after a restart", request.goal_id)
-        self.bus.dispatcher.submit(lambda: self._begin(request))
+        active = msgspec.json.decode(path.read_bytes(), type=ActiveGoal)
+        resumed = ActiveGoal(request=active.request, attempt=active.attempt + 1)
+        log.info(
+            "resuming goal %s after a restart (attempt %d)", active.request.goal_id, resumed.attempt
+        )
+        self._remember(resumed)
+        self.bus.dispatcher.submit(lambda: self._begin(resumed))
 
     # -- inputs --------------------------------------------------------------------------
     def on_goal(self, message: SubmitGoal | CancelGoal, _key: str) -> GoalAccepted:
@@ -96,12 +113,14 @@ class ExecutorService:
             resolve_goal(request.goal, self.problem)
         except InvalidGoal as error:
             raise ServiceError(ErrorCode.INVALID, f"goal {request.goal_id!r}: {error}") from None
-        self._remember(request)
+        active = ActiveGoal(request=request)
+        self._remember(active)
         # Reply first; planning starts right after, on the same dispatcher.
-        self.bus.dispatcher.submit(lambda: self._begin(request))
+        self.bus.dispatcher.submit(lambda: self._begin(active))
         return GoalAccepted(goal_id=request.goal_id, stamp_ns=request.stamp_ns)
 
-    def _begin(self, request: SubmitGoal) -> None:
+    def _begin(self, active: ActiveGoal) -> None:
+        request = active.request
         if self.world.revision < 0 and not self.world.fetch():
             failed = GoalFailed(outcome=PlanOutcome.ERROR, reason="the kb is not reachable")
             self._emit_for(request.goal_id, [Emit(failed)])
@@ -205,12 +224,12 @@ class ExecutorService:
     def _active_path(self) -> Path | None:
         return self.folder / ACTIVE_GOAL_FILE if self.folder else None
 
-    def _remember(self, request: SubmitGoal) -> None:
+    def _remember(self, active: ActiveGoal) -> None:
         path = self._active_path()
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             tmp = path.with_suffix(".tmp")
-            tmp.write_bytes(msgspec.json.encode(request))
+            tmp.write_bytes(msgspec.json.encode(active))
             os.replace(tmp, path)
 
     def _forget(self) -> None:

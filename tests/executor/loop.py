@@ -1,0 +1,108 @@
+"""An in-process closed loop for tests: kb, planner, symbolic robot and one Execution,
+driven step by step without a bus, so each scenario is exact and fast."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from schemas.disturb import Disturbance
+from schemas.execution import ExecutionChange
+from schemas.goals import Goal
+from schemas.plans import PlanReply
+from schemas.skills import SkillCall, SkillEvent
+from services.executor.execution import CallSkill, Command, Emit, Execution, Phase, RequestPlan
+from services.goals.resolve import resolve_goal
+from services.kb.knowledge import KnowledgeBase
+from services.pddl import Problem, load_domain, load_problem
+from services.planner.planning import Planner
+from services.skills.symbolic import SkillUpdate, SymbolicRobot, WorldChange
+
+REPO = Path(__file__).resolve().parents[2]
+DOMAIN = load_domain(REPO / "domains" / "household" / "domain.pddl")
+FETCH = load_problem(REPO / "domains" / "household" / "problems" / "fetch-cup.pddl", DOMAIN)
+
+
+@dataclass
+class Loop:
+    goal: Goal
+    problem: Problem = FETCH
+    disturbances: tuple[Disturbance, ...] = ()
+    failures: dict[str, set[int]] = field(default_factory=dict)
+    events: list[ExecutionChange] = field(default_factory=list)
+    calls: list[SkillCall] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.kb = KnowledgeBase(self.problem.domain, self.problem)
+        self.planner = Planner(self.problem)
+        self.robot = SymbolicRobot(self.problem, {"*": 3}, self.failures)
+        for disturbance in self.disturbances:
+            self.robot.disturb(disturbance)
+        self.execution = Execution(
+            goal_id="g",
+            goal=resolve_goal(self.goal, self.problem),
+            problem=self.problem,
+            state=self.kb.state,
+            revision=0,
+        )
+
+    def run(self, max_steps: int = 500) -> list[ExecutionChange]:
+        self._do(self.execution.start())
+        for _ in range(max_steps):
+            if self.execution.phase is Phase.DONE:
+                break
+            self._outputs(self.robot.advance())
+        return self.events
+
+    def _do(self, commands: list[Command]) -> None:
+        queue = list(commands)
+        while queue:
+            match queue.pop(0):
+                case Emit(event=event):
+                    self.events.append(event)
+                case RequestPlan(revision=revision):
+                    planned, _ = self.planner.plan(self.kb.state, self.goal)
+                    reply = PlanReply(
+                        outcome=planned.outcome,
+                        revision=revision,
+                        steps=planned.steps,
+                        reason=planned.reason,
+                        plan_id=f"p{revision}",
+                    )
+                    queue.extend(self.execution.on_plan(reply))
+                case CallSkill(skill_id=skill_id, step=step):
+                    call = SkillCall(skill_id=skill_id, action=step.action, args=step.args)
+                    self.calls.append(call)
+                    self.robot.call(call)
+                    self._outputs(self.robot.started())
+
+    def _outputs(self, outputs: list) -> None:  # type: ignore[type-arg]
+        for output in outputs:
+            match output:
+                case WorldChange(add=add):
+                    self._change(self.kb.apply(add), expected=False)
+                case SkillUpdate():
+                    if output.status.value == "started":
+                        self.kb.skill_started(output.skill_id, output.action, output.args)
+                    elif output.add or output.remove:
+                        change = self.kb.apply(output.add, output.remove)
+                        self._change(change, expected=True)
+                    if output.status.value in ("succeeded", "failed"):
+                        self.kb.skill_ended(output.skill_id)
+                    event = SkillEvent(
+                        skill_id=output.skill_id,
+                        status=output.status,
+                        step=self.robot.step,
+                        reason=output.reason,
+                        action=output.action,
+                        args=output.args,
+                    )
+                    self._do(self.execution.on_skill_event(event))
+
+    def _change(self, change: object, expected: bool) -> None:
+        if change is not None:
+            self.robot.world_changed(self.kb.state)
+            self._do(self.execution.on_world(self.kb.state, self.kb.revision, expected))
+
+    def kinds(self) -> list[str]:
+        return [type(e).__name__ for e in self.events]

@@ -1,0 +1,111 @@
+"""The executor's decisions on the paper's fetch-and-carry task, in-process."""
+
+from __future__ import annotations
+
+from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
+from schemas.execution import GoalFailed, GoalReached, Replanned, ReplanReason
+from schemas.goals import ArgumentChoice, Goal
+from schemas.plans import PlanOutcome
+from services.pddl import Fact
+from tests.executor.loop import Loop
+
+CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+ORIGINAL_PLAN = 5  # approach shelf, grasp, move to the kitchen, approach table, drop
+
+
+def move_cup(to: str, when: AtStep | OnSkill) -> Disturbance:
+    return Disturbance(disturbance_id="d", change=MoveObject(object="cup1", to=to), when=when)
+
+
+def test_undisturbed_run_executes_the_plan_and_reaches_the_goal() -> None:
+    loop = Loop(CUP_ON_TABLE)
+    events = loop.run()
+    assert len(loop.calls) == ORIGINAL_PLAN
+    assert loop.kinds() == ["PlanStarted"] + ["StepStarted", "StepSucceeded"] * 5 + ["GoalReached"]
+    assert isinstance(events[-1], GoalReached) and not events[-1].by_world
+    assert loop.kb.state.value("position", ("cup1",)) == "dining-table"
+
+
+def test_cup_moved_as_the_robot_is_about_to_grasp_costs_exactly_two_extra_actions() -> None:
+    loop = Loop(CUP_ON_TABLE, disturbances=(move_cup("shelf-right", OnSkill(action="grasp")),))
+    events = loop.run()
+    assert isinstance(events[-1], GoalReached)
+    assert len(loop.calls) == ORIGINAL_PLAN + 2
+    (replan,) = [e for e in events if isinstance(e, Replanned)]
+    assert replan.reason is ReplanReason.STEP_FAILED
+    assert [(c.action, c.args[-1]) for c in loop.calls[2:4]] == [
+        ("approach", "pantry"),
+        ("grasp", "shelf-right"),
+    ]
+    assert loop.calls[2].args[1] == "shelf-right"
+
+
+def test_cup_moved_during_the_approach_replans_once_the_approach_ends() -> None:
+    loop = Loop(CUP_ON_TABLE, disturbances=(move_cup("shelf-right", AtStep(step=1)),))
+    events = loop.run()
+    (replan,) = [e for e in events if isinstance(e, Replanned)]
+    assert replan.reason is ReplanReason.PLAN_INVALID
+    assert "no longer applicable" in replan.detail
+    # The approach to the left shelf ran to its end; then one more approach than planned.
+    assert len(loop.calls) == ORIGINAL_PLAN + 1
+    assert isinstance(events[-1], GoalReached)
+
+
+def test_a_change_the_plan_survives_causes_no_replan() -> None:
+    loop = Loop(CUP_ON_TABLE)
+    loop._do(loop.execution.start())  # planned; the first skill runs
+    change = loop.kb.apply([Fact("in", ("me", "pantry"))])  # the person walks about
+    assert change is not None
+    assert loop.execution.on_world(loop.kb.state, loop.kb.revision, expected=False) == []
+    assert loop.execution.pending_replan is None
+
+
+def test_a_disturbance_that_makes_the_goal_true_ends_the_run_at_once() -> None:
+    loop = Loop(CUP_ON_TABLE, disturbances=(move_cup("dining-table", AtStep(step=2)),))
+    events = loop.run()
+    assert isinstance(events[-1], GoalReached) and events[-1].by_world
+    assert len(loop.calls) == 1, "only the first step had been dispatched"
+
+
+def test_an_impossible_goal_fails_fast_with_the_planners_reason() -> None:
+    loop = Loop(Goal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))"))
+    events = loop.run()
+    assert loop.calls == []
+    assert isinstance(events[-1], GoalFailed)
+    assert events[-1].outcome is PlanOutcome.UNSOLVABLE
+    assert "unreachable" in events[-1].reason
+
+
+def test_a_goal_that_holds_already_needs_no_plan() -> None:
+    loop = Loop(Goal(pddl="(= (position cup1) shelf-left)"))
+    events = loop.run()
+    assert loop.kinds() == ["GoalReached"] and events[0].by_world
+
+
+def test_an_action_goal_lets_the_planner_pick_the_binding() -> None:
+    goal = Goal(
+        action="drop",
+        arguments=(
+            ArgumentChoice(objects=("omnirob",)),
+            ArgumentChoice(objects=("cup1",)),
+            ArgumentChoice(objects=("dining-table",)),
+        ),
+    )
+    loop = Loop(goal)
+    assert isinstance(loop.run()[-1], GoalReached)
+    assert loop.calls[-1].action == "drop"
+
+
+def test_an_injected_skill_failure_is_replanned() -> None:
+    loop = Loop(CUP_ON_TABLE, failures={"move": {1}})
+    events = loop.run()
+    assert isinstance(events[-1], GoalReached)
+    assert [e.reason for e in events if isinstance(e, Replanned)] == [ReplanReason.STEP_FAILED]
+    assert len(loop.calls) == ORIGINAL_PLAN + 1
+
+
+def test_cancel_ends_the_execution() -> None:
+    loop = Loop(CUP_ON_TABLE)
+    loop._do(loop.execution.start())
+    assert [type(c.event).__name__ for c in loop.execution.cancel()] == ["GoalCancelled"]
+    assert loop.execution.cancel() == []
