@@ -16,12 +16,16 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import resource
 import sys
 import time
 from collections.abc import Sequence
 
 EXIT_OVER_MEMORY = 3
+# Memory held back while exploring and released on MemoryError, so reporting the
+# failure does not itself fail for want of memory.
+_RESERVE_BYTES = 8 * 1024 * 1024
 
 
 def _cap_memory(memory_cap_mb: int) -> None:
@@ -55,12 +59,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--memory-cap-mb", type=int, required=True)
     args = parser.parse_args(argv)
     _cap_memory(args.memory_cap_mb)
+    reserve = bytearray(_RESERVE_BYTES)
     try:
         with contextlib.redirect_stdout(sys.stderr):
             result = explore(args.domain, args.problem)
     except MemoryError:
-        print(json.dumps({"over_cap": "memory"}))
-        return EXIT_OVER_MEMORY
+        del reserve
+        os.write(1, json.dumps({"over_cap": "memory"}).encode() + b"\n")
+        # Skip interpreter clean-up: freeing a huge, half-built model can take longer
+        # than building it.
+        os._exit(EXIT_OVER_MEMORY)
+    del reserve
     print(json.dumps(result))
     return 0
 

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from services.bench import goals_bench
+from services.bench import goals_bench, steps_bench
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 
@@ -15,16 +15,17 @@ HELP = "Run a benchmark: goal-menu timings vs Fast Downward, or menu steps vs op
 
 
 def _sizes(text: str) -> list[int]:
+    """Comma-separated whole numbers >= 0 (world sizes, seeds)."""
     try:
-        sizes = [int(part) for part in text.split(",")]
+        numbers = [int(part) for part in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"expected comma-separated whole numbers such as 10,100,1000, got {text!r}"
         ) from None
-    bad = [size for size in sizes if size < 0]
+    bad = [number for number in numbers if number < 0]
     if bad:
-        raise argparse.ArgumentTypeError(f"sizes must be >= 0, got {bad[0]} in {text!r}")
-    return sizes
+        raise argparse.ArgumentTypeError(f"numbers must be >= 0, got {bad[0]} in {text!r}")
+    return numbers
 
 
 def _positive(kind: type):
@@ -80,6 +81,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     goals.add_argument("--json", action="store_true", help="print the rows as JSON")
     goals.set_defaults(_bench=_run_goals)
 
+    steps = sub.add_parser(
+        "steps",
+        help="menu steps of a simulated user: greedy menus vs the exact optimum",
+        description=steps_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    steps.add_argument(
+        "--objects",
+        type=_positive(int),
+        default=steps_bench.DEFAULT_OBJECTS,
+        metavar="N",
+        help=f"world objects per generated world (default: {steps_bench.DEFAULT_OBJECTS})",
+    )
+    steps.add_argument(
+        "--seeds",
+        type=_sizes,
+        default=list(steps_bench.DEFAULT_SEEDS),
+        metavar="S,S,...",
+        help="world seeds (default: " + ",".join(map(str, steps_bench.DEFAULT_SEEDS)) + ")",
+    )
+    steps.add_argument("--json", action="store_true", help="print the figures as JSON")
+    steps.set_defaults(_bench=_run_steps)
+
 
 def _progress(line: str) -> None:
     print(f"bench: {line}", file=sys.stderr, flush=True)
@@ -106,6 +130,10 @@ def _run_goals(args: argparse.Namespace) -> object:
     )  # fmt: skip
 
 
+def _run_steps(args: argparse.Namespace) -> object:
+    return steps_bench.run(args.objects, args.seeds, progress=_progress)
+
+
 def run(args: argparse.Namespace) -> int:
     try:
         result = args._bench(args)
@@ -114,6 +142,9 @@ def run(args: argparse.Namespace) -> int:
         return 1
     if args.json:
         print(json.dumps(result, indent=2))
+    elif isinstance(result, list):
+        print(_table(result))
     else:
-        print(_table(result if isinstance(result, list) else [result]))
+        for key, value in result.items():
+            print(f"{key}: {json.dumps(value)}")
     return 0

@@ -49,6 +49,8 @@ def test_cli_prints_json_rows_on_stdout_and_progress_on_stderr(capsys):
     [
         (["goals", "--objects", "10,ten"], "'10,ten'"),
         (["goals", "--objects", "10,-5"], "-5"),
+        (["steps", "--seeds", "1,a"], "'1,a'"),
+        (["steps", "--objects", "0"], "'0'"),
         (["goals", "--walks", "0"], "'0'"),
         (["goals", "--fd-time-cap-s", "soon"], "'soon'"),
     ],
