@@ -3,35 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import os
+import sys
 
 import msgspec
-import zenoh
 
 from schemas.supervisor import SUPERVISOR_STATUS, SupervisorStatus
-from services.runtime.bus import RequestError
-from services.runtime.config import DEFAULT_PORT, ROUTER_ENV, endpoint, zenoh_config_json
-from services.runtime.zenoh_bus import ZenohBus
+from services.cli.client import EXIT_OK, CommandError, add_connection_arguments, connect, fail
+from services.cli.client import request as typed_request
 
 NAME = "status"
 HELP = "show each service of the running stack: health, pid, restart count"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--port",
-        type=int,
-        default=None,
-        help=f"router port on 127.0.0.1 (default: ${ROUTER_ENV} or {DEFAULT_PORT})",
-    )
-    parser.add_argument("--namespace", default="default", help="key prefix (default: %(default)s)")
-    parser.add_argument(
-        "--timeout",
-        type=float,
-        default=3.0,
-        metavar="S",
-        help="seconds to wait for the supervisor (default: %(default)s)",
-    )
+    add_connection_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the status as JSON")
 
 
@@ -49,27 +34,13 @@ def format_status(status: SupervisorStatus) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    router = (
-        endpoint(args.port) if args.port else os.environ.get(ROUTER_ENV, endpoint(DEFAULT_PORT))
-    )
-    config = zenoh_config_json(
-        mode="client", connect=[router], connect_timeout_ms=int(args.timeout * 1000)
-    )
     try:
-        bus = ZenohBus(config, namespace=args.namespace, service="cli-status")
-    except zenoh.ZError:
-        print(f"refplan status: no router on {router}: is `refplan up` running?")
-        return 1
-    with bus:
-        try:
-            status = bus.request(
-                SUPERVISOR_STATUS, SUPERVISOR_STATUS.type(), timeout_s=args.timeout
+        with connect(args, NAME) as bus:
+            status = typed_request(
+                bus, SUPERVISOR_STATUS, SUPERVISOR_STATUS.type(), "supervisor", args.timeout
             )
-        except RequestError as error:
-            print(
-                f"refplan status: no supervisor answered on {router} "
-                f"(namespace {args.namespace!r}): {error.reply.detail}"
-            )
-            return 1
+    except CommandError as error:
+        # On stdout, as before the shared client plumbing (tests/supervisor read it there).
+        return fail(NAME, error, sys.stdout)
     print(msgspec.json.encode(status).decode() if args.json else format_status(status))
-    return 0
+    return EXIT_OK
