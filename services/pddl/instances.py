@@ -1,11 +1,14 @@
 """Which instances of one action are relaxed-applicable, without listing them.
 
 An action's relaxed precondition is a constraint network: one variable per parameter
-(after unification), each with a domain (its type's objects, cut down to the argument set
-the caller chose), and one constraint per reachable atom pattern, static negative test
-and inequality. Queries run generalised arc consistency (GAC), which deletes every value
-that no tuple of some constraint supports, looking tuples up in hash indexes instead of
-building products of domains.
+(after unification), each with a domain (a bitset of its type's objects, cut down to the
+argument set the caller chose), and one constraint per reachable atom pattern, static
+negative test and inequality. Queries run generalised arc consistency (GAC), which
+deletes every value that no tuple of some constraint supports. A positive constraint is
+a union of boxes (the factorised reachable atoms matched against its pattern), and a
+tuple of a box lies within the domains iff each of the box's sets meets its variable's
+domain, so one pass over the boxes gives every variable's supported values as unions of
+intersections, without looking at a single tuple.
 
 Exactness: when the network is Berge-acyclic (no cycle through variables and
 constraints, as in every action of the household domain), GAC leaves exactly the values
@@ -18,27 +21,36 @@ being enumerated.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence, Set
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from enum import Enum
 
-from services.pddl.model import Term, is_variable
-from services.pddl.relations import Args, Relations
+from services.pddl.factorised import Box
+from services.pddl.fixpoint import Term, match_boxes
+from services.pddl.model import is_variable
+from services.pddl.objectsets import Bits, ObjectIndex, members
+from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, Pattern
 
-Domains = dict[str, frozenset[str]]
+Domains = dict[str, Bits]
+
+
+class _Kind(Enum):
+    REACHED = "some reachable atom matches"
+    ABSENT = "no initial atom of a static predicate matches"
+    DISTINCT = "the two terms differ"
 
 
 @dataclass(frozen=True, slots=True)
 class _Constraint:
-    """A pattern that must match an atom of ``relations`` (``positive``) or must not
-    match an atom of it; an inequality is a negative constraint on ``=``."""
+    """A condition on ``variables``. For REACHED and ABSENT, ``boxes`` are the matching
+    atoms over ``variables`` (disjoint, from a canonical relation); DISTINCT has the two
+    ``terms`` (a variable, or an object id) and no boxes."""
 
-    pattern: Pattern
-    positive: bool
+    kind: _Kind
     variables: tuple[str, ...]
-
-
-_EQUALITY = "="
+    terms: tuple[Term, ...]
+    boxes: tuple[Box, ...]
 
 
 class ActionInstances:
@@ -47,30 +59,38 @@ class ActionInstances:
     def __init__(
         self,
         params: tuple[str, ...],
-        placement: Mapping[str, Term],
+        placement: Mapping[str, str],
         body: Body,
-        type_domains: Mapping[str, frozenset[str]],
+        type_domains: Mapping[str, Bits],
         reached: Relations,
         initial: Relations,
+        index: ObjectIndex,
     ) -> None:
         self._params = params
-        self._placement = placement
+        self._placement = {
+            p: t if is_variable(t) else index.id(t) for p, t in placement.items()
+        }
         self._satisfiable = body.satisfiable
-        self._type_domains = type_domains
-        self._reached = reached
-        self._initial = initial
-        constraints = [_Constraint(p, True, p.variables()) for p in body.atoms]
-        constraints += [_Constraint(p, False, p.variables()) for p in body.absent]
+        self._type_domains = dict(type_domains)
+        self._ground_holds = True
+        constraints = []
+        for kind, patterns, relations in (
+            (_Kind.REACHED, body.atoms, reached),
+            (_Kind.ABSENT, body.absent, initial),
+        ):
+            for pattern in patterns:
+                terms = tuple(t if is_variable(t) else index.id(t) for t in pattern.terms)
+                relation = relations.get(pattern.predicate)
+                boxes = tuple(match_boxes(relation.boxes(), terms, {})) if relation else ()
+                if pattern.variables():
+                    constraints.append(_Constraint(kind, pattern.variables(), terms, boxes))
+                elif bool(boxes) != (kind is _Kind.REACHED):
+                    self._ground_holds = False
         for left, right in body.distinct:
-            pattern = Pattern(_EQUALITY, (left, right))
-            constraints.append(_Constraint(pattern, False, pattern.variables()))
-        self._constraints = tuple(c for c in constraints if c.variables)
-        # A ground negative test is on a static predicate, so reached atoms are initial ones.
-        self._ground_holds = all(
-            (c.pattern.terms in reached.atoms(c.pattern.predicate)) == c.positive
-            for c in constraints
-            if not c.variables and c.pattern.predicate != _EQUALITY
-        )
+            terms = tuple(t if is_variable(t) else index.id(t) for t in (left, right))
+            variables = Pattern("=", (left, right)).variables()
+            constraints.append(_Constraint(_Kind.DISTINCT, variables, terms, ()))
+        self._constraints = tuple(constraints)
         self._acyclic = _berge_acyclic(self._constraints)
         self._watchers: dict[str, list[int]] = {v: [] for v in type_domains}
         for i, constraint in enumerate(self._constraints):
@@ -79,21 +99,23 @@ class ActionInstances:
 
     # --- public queries -------------------------------------------------------------
 
-    def candidates(self, index: int, chosen: Sequence[Set[str] | None]) -> frozenset[str]:
+    def candidates(self, index: int, chosen: Sequence[Bits | None]) -> Bits:
         domains = self._propagate(self._initial_domains(chosen))
         if domains is None:
-            return frozenset()
+            return 0
         target = self._placement[self._params[index]]
-        if not is_variable(target):
-            return frozenset({target})
+        if isinstance(target, int):
+            return 1 << target
         if self._acyclic:
             return domains[target]
-        return frozenset(v for v in domains[target] if self._extends(domains, target, v))
+        return sum(
+            1 << v for v in members(domains[target]) if self._extends(domains, target, v)
+        )
 
-    def has_instance(self, chosen: Sequence[Set[str] | None]) -> bool:
+    def has_instance(self, chosen: Sequence[Bits | None]) -> bool:
         return self.instance_count(chosen, limit=1) > 0
 
-    def instance_count(self, chosen: Sequence[Set[str] | None], limit: int | None = None) -> int:
+    def instance_count(self, chosen: Sequence[Bits | None], limit: int | None = None) -> int:
         """The number of distinct argument tuples; with ``limit``, at most ``limit``
         (counting stops as soon as it is reached)."""
         domains = self._propagate(self._initial_domains(chosen))
@@ -102,7 +124,7 @@ class ActionInstances:
 
     # --- domains and propagation ----------------------------------------------------
 
-    def _initial_domains(self, chosen: Sequence[Set[str] | None]) -> Domains | None:
+    def _initial_domains(self, chosen: Sequence[Bits | None]) -> Domains | None:
         if not self._satisfiable or len(chosen) != len(self._params):
             if self._satisfiable:
                 raise ValueError(f"expected {len(self._params)} argument sets, got {len(chosen)}")
@@ -114,9 +136,9 @@ class ActionInstances:
             if allowed is None:
                 continue
             target = self._placement[param]
-            if is_variable(target):
-                domains[target] = domains[target] & frozenset(allowed)
-            elif target not in allowed:
+            if isinstance(target, str):
+                domains[target] &= allowed
+            elif not allowed >> target & 1:
                 return None
         return domains
 
@@ -130,7 +152,7 @@ class ActionInstances:
         while queue:
             current = queue.pop()
             queued.discard(current)
-            for variable, values in self._revise(self._constraints[current], domains).items():
+            for variable, values in _revise(self._constraints[current], domains).items():
                 if not values:
                     return None
                 domains[variable] = values
@@ -140,80 +162,13 @@ class ActionInstances:
                         queued.add(i)
         return domains
 
-    def _revise(self, constraint: _Constraint, domains: Domains) -> dict[str, frozenset[str]]:
-        """The shrunken domains of the constraint's variables (only those that shrank)."""
-        if constraint.positive:
-            supported = self._positive_support(constraint, domains)
-        else:
-            supported = {}
-            current = domains
-            for variable in constraint.variables:
-                supported[variable] = frozenset(
-                    v
-                    for v in current[variable]
-                    if self._negative_support(constraint, variable, v, current)
-                )
-                current = {**current, variable: supported[variable]}
-        return {v: s for v, s in supported.items() if len(s) < len(domains[v])}
-
-    def _positive_support(self, constraint: _Constraint, domains: Domains):
-        """Per variable, the values that some matching reachable atom supports.
-
-        Either scan the atoms indexed under the values of the smallest domain (one pass
-        serves every variable), or look up each value of each domain and stop at its first
-        matching atom, whichever touches fewer atoms by a cheap estimate."""
-        terms = constraint.pattern.terms
-        predicate = constraint.pattern.predicate
-        pivot = min(constraint.variables, key=lambda v: len(domains[v]))
-        pivot_index = self._reached.index(predicate, (terms.index(pivot),))
-        scan_cost = sum(len(pivot_index.get((v,), ())) for v in domains[pivot])
-        lookup_cost = sum(len(domains[v]) for v in constraint.variables)
-        if scan_cost <= lookup_cost:
-            atoms = [
-                atom
-                for value in domains[pivot]
-                for atom in pivot_index.get((value,), ())
-                if _matches(terms, atom, domains)
-            ]
-            return {
-                v: frozenset(atom[terms.index(v)] for atom in atoms) for v in constraint.variables
-            }
-        supported = {}
-        for variable in constraint.variables:
-            index = self._reached.index(predicate, (terms.index(variable),))
-            supported[variable] = frozenset(
-                value
-                for value in domains[variable]
-                if any(_matches(terms, atom, domains) for atom in index.get((value,), ()))
-            )
-        return supported
-
-    def _negative_support(self, constraint: _Constraint, variable: str, value: str, domains):
-        """Some assignment of the other variables avoids the forbidden atoms: there are
-        more assignments than forbidden ones."""
-        total = 1
-        for other in constraint.variables:
-            if other != variable:
-                total *= len(domains[other])
-        fixed = {**domains, variable: frozenset({value})}
-        pattern = constraint.pattern
-        if pattern.predicate == _EQUALITY:
-            left, right = pattern.terms
-            forbidden = len(fixed.get(left, {left}) & fixed.get(right, {right}))
-        else:
-            index = self._initial.index(pattern.predicate, (pattern.terms.index(variable),))
-            forbidden = len(
-                {a for a in index.get((value,), ()) if _matches(pattern.terms, a, fixed)}
-            )
-        return total > forbidden
-
     # --- counting -------------------------------------------------------------------
 
     def _count(self, domains: Domains, limit: int | None, scope=None) -> int:
         """Distinct parameter tuples over GAC-consistent ``domains``, restricted to the
         variables in ``scope`` (all if None): split into independent components and
         branch on a parameter variable in each."""
-        param_variables = {t for t in self._placement.values() if is_variable(t)}
+        param_variables = {t for t in self._placement.values() if isinstance(t, str)}
         total = 1
         for component in self._components(domains, scope):
             total *= self._count_component(component, domains, param_variables, limit)
@@ -224,13 +179,13 @@ class ActionInstances:
     def _count_component(self, component, domains, param_variables, limit) -> int:
         branching = [v for v in component if v in param_variables]
         if len(component) == 1:
-            return len(domains[component[0]]) if branching else 1
+            return domains[component[0]].bit_count() if branching else 1
         if not branching:
             return int(self._acyclic or self._solvable(component, domains))
-        variable = min(branching, key=lambda v: len(domains[v]))
+        variable = min(branching, key=lambda v: domains[v].bit_count())
         count = 0
-        for value in sorted(domains[variable]):
-            reduced = self._propagate({**domains, variable: frozenset({value})})
+        for value in members(domains[variable]):
+            reduced = self._propagate({**domains, variable: 1 << value})
             if reduced is not None:
                 remaining = None if limit is None else limit - count
                 count += self._count(reduced, remaining, set(component))
@@ -238,16 +193,16 @@ class ActionInstances:
                 break
         return count
 
-    def _extends(self, domains: Domains, variable: str, value: str) -> bool:
-        reduced = self._propagate({**domains, variable: frozenset({value})})
+    def _extends(self, domains: Domains, variable: str, value: int) -> bool:
+        reduced = self._propagate({**domains, variable: 1 << value})
         return reduced is not None and self._count(reduced, limit=1) > 0
 
     def _solvable(self, component, domains) -> bool:
         """Whether the (non-parameter) variables of a component have some solution."""
-        variable = min(component, key=lambda v: len(domains[v]))
+        variable = min(component, key=lambda v: domains[v].bit_count())
         scope = set(component)
-        for value in sorted(domains[variable]):
-            reduced = self._propagate({**domains, variable: frozenset({value})})
+        for value in members(domains[variable]):
+            reduced = self._propagate({**domains, variable: 1 << value})
             if reduced is not None and all(
                 self._solvable(c, reduced) for c in self._components(reduced, scope) if len(c) > 1
             ):
@@ -258,7 +213,7 @@ class ActionInstances:
         """The open variables (more than one value) of ``scope``, grouped by the
         constraints that link them."""
         open_variables = [
-            v for v in domains if len(domains[v]) > 1 and (scope is None or v in scope)
+            v for v in domains if domains[v].bit_count() > 1 and (scope is None or v in scope)
         ]
         parent = {v: v for v in open_variables}
 
@@ -278,17 +233,74 @@ class ActionInstances:
         return list(groups.values())
 
 
-def _matches(terms: tuple[Term, ...], atom: Args, domains: Mapping[str, Set[str]]) -> bool:
-    """The atom fits the pattern: constants equal, a repeated variable has one value,
-    every variable's value in its domain."""
-    seen: dict[str, str] = {}
-    for term, value in zip(terms, atom, strict=True):
-        if not is_variable(term):
-            if term != value:
-                return False
-        elif seen.setdefault(term, value) != value or value not in domains[term]:
-            return False
-    return True
+def _revise(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
+    """The shrunken domains of the constraint's variables (only those that shrank)."""
+    match constraint.kind:
+        case _Kind.REACHED:
+            supported = _reached_support(constraint, domains)
+        case _Kind.ABSENT:
+            supported = _absent_support(constraint, domains)
+        case _Kind.DISTINCT:
+            supported = _distinct_support(constraint, domains)
+    return {v: s for v, s in supported.items() if s != domains[v]}
+
+
+def _reached_support(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
+    """Per variable, the union over the boxes that meet every domain of the box's set
+    cut to the domain."""
+    variables = constraint.variables
+    current = [domains[v] for v in variables]
+    supported = [0] * len(variables)
+    for box in constraint.boxes:
+        cut = [objects & domain for objects, domain in zip(box, current, strict=True)]
+        if all(cut):
+            supported = [s | c for s, c in zip(supported, cut, strict=True)]
+            if supported == current:
+                break
+    return dict(zip(variables, supported, strict=True))
+
+
+def _absent_support(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
+    """A value is supported if some assignment of the other variables avoids the
+    forbidden atoms: there are more assignments than forbidden ones with that value
+    (the boxes are disjoint, so their products add up)."""
+    variables = constraint.variables
+    current = {v: domains[v] for v in variables}
+    for k, variable in enumerate(variables):
+        total = 1
+        for other in variables:
+            if other != variable:
+                total *= current[other].bit_count()
+        forbidden: list[tuple[Bits, int]] = []
+        for box in constraint.boxes:
+            cut = [objects & current[v] for objects, v in zip(box, variables, strict=True)]
+            if all(cut):
+                weight = 1
+                for j, objects in enumerate(cut):
+                    if j != k:
+                        weight *= objects.bit_count()
+                forbidden.append((cut[k], weight))
+        if sum(weight for _, weight in forbidden) < total:
+            continue
+        counts: dict[int, int] = {}
+        for objects, weight in forbidden:
+            for value in members(objects):
+                counts[value] = counts.get(value, 0) + weight
+        current[variable] &= ~sum(1 << v for v, n in counts.items() if n >= total)
+    return current
+
+
+def _distinct_support(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
+    """A value is supported unless the other term can only be that same value."""
+    left, right = constraint.terms
+    left_values = domains[left] if isinstance(left, str) else 1 << left
+    right_values = domains[right] if isinstance(right, str) else 1 << right
+    supported = {}
+    if isinstance(left, str):
+        supported[left] = left_values & ~right_values if right_values.bit_count() == 1 else left_values
+    if isinstance(right, str):
+        supported[right] = right_values & ~left_values if left_values.bit_count() == 1 else right_values
+    return supported
 
 
 def _berge_acyclic(constraints: Sequence[_Constraint]) -> bool:

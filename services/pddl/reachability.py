@@ -8,21 +8,39 @@ converse need not hold. Fluent values are facts too (``(position cup1) = shelf1`
 atom ``position(cup1, shelf1)``), so after relaxation a fluent may have several
 reachable values at once.
 
-The computation is lifted: atoms are derived by the semi-naive fixpoint of
+The computation is lifted and factorised: objects get dense ids
+(:mod:`services.pddl.objectsets`), every reachable relation is a union of cross products
+of object sets (:mod:`services.pddl.factorised`) derived by the semi-naive fixpoint of
 :mod:`services.pddl.fixpoint`, and action instances are answered by constraint
-propagation in :mod:`services.pddl.instances`; ground actions are never enumerated.
+propagation over those products in :mod:`services.pddl.instances`; neither ground
+actions nor, unless asked for by :meth:`Reachability.facts`, reachable atoms are ever
+enumerated.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence, Set
-from functools import reduce
+from dataclasses import dataclass
 
+from services.pddl.factorised import Factorised
 from services.pddl.fixpoint import saturate
 from services.pddl.instances import ActionInstances
 from services.pddl.model import ROOT_TYPE, Fact, Problem, State, is_variable
-from services.pddl.relations import Args, Relations
+from services.pddl.objectsets import Bits, ObjectIndex
+from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, action_rules, changed_names, relax_condition
+
+_INTERMEDIATE = "#"
+"""Names of the fixpoint's intermediate relations start with this."""
+
+
+@dataclass(frozen=True, slots=True)
+class StoreSize:
+    """The size of the reachable relations, the fixpoint's intermediate ones included:
+    the tuples they denote, and the boxes (cross products) that store them."""
+
+    tuples: int
+    boxes: int
 
 
 class Reachability:
@@ -36,11 +54,18 @@ class Reachability:
         """Explore from ``state`` (default: the problem's initial state)."""
         domain = problem.domain
         self.problem = problem
-        self._objects = frozenset(problem.all_objects())
+        state = problem.init if state is None else state
+        objects = problem.all_objects()
+        # A state may name objects the problem does not declare; they get ids too, but
+        # no type, so no variable ranges over them.
+        undeclared = sorted({a for fact in state for a in fact.args if a not in objects})
+        self._index = ObjectIndex([*ObjectIndex.ordered(objects), *undeclared])
+        self._objects = self._index.bits(objects)
+        self._type_bits: dict[str, Bits] = {}
         static = frozenset(domain.predicates) | frozenset(domain.functions)
         static -= changed_names(domain)
         self._static = static
-        self._initial = _relations(problem.init if state is None else state)
+        self._initial = _relations(state, self._index)
         rules = [
             rule
             for action in domain.actions.values()
@@ -50,30 +75,42 @@ class Reachability:
         guarded = [(rule, self._guards(rule.body)) for rule in rules]
         declared = self._declared_types(guarded)
 
-        def typed(predicate: str, position: int, allowed: Set[str]) -> bool:
+        def typed(predicate: str, position: int, allowed: Bits) -> bool:
             types = declared.get(predicate)
-            return types is not None and problem.objects_of_type(types[position]) <= allowed
+            return types is not None and not self._objects_of(types[position]) & ~allowed
 
-        self._reached = saturate(guarded, self._initial, sorted(self._objects), typed)
+        self._reached = saturate(guarded, self._initial, self._index, self._objects, typed)
         self._instances: dict[str, ActionInstances] = {}
 
     # --- atoms ----------------------------------------------------------------------
 
     def holds(self, fact: Fact) -> bool:
         """Whether ``fact`` (a predicate atom or a fluent value) is reachable."""
-        return tuple(fact.args) in self._reached.atoms(fact.predicate)
+        return tuple(fact.args) in self.args_of(fact.predicate)
 
     def args_of(self, predicate: str) -> Set[tuple[str, ...]]:
-        """The reachable argument tuples of a predicate or function (value last)."""
-        return self._reached.atoms(predicate)
+        """The reachable argument tuples of a predicate or function (value last): a
+        read-only view that answers ``in`` and ``len`` from the products and lists
+        tuples only when iterated."""
+        return _Atoms(self._reached.get(predicate), self._index)
 
     def facts(self) -> Iterator[Fact]:
-        for predicate in self._reached.predicates():
-            for args in self._reached.atoms(predicate):
-                yield Fact(predicate, args)
+        """Every reachable fact, listed one by one (for tests and small worlds)."""
+        for predicate in self._reached.names():
+            if not predicate.startswith(_INTERMEDIATE):
+                for args in self.args_of(predicate):
+                    yield Fact(predicate, args)
 
     def fact_count(self) -> int:
-        return len(self._reached)
+        """The number of reachable facts, counted from the products."""
+        return sum(
+            self._reached.get(name).count()
+            for name in self._reached.names()
+            if not name.startswith(_INTERMEDIATE)
+        )
+
+    def store_size(self) -> StoreSize:
+        return StoreSize(self._reached.tuple_count(), self._reached.box_count())
 
     # --- action instances -----------------------------------------------------------
 
@@ -82,17 +119,21 @@ class Reachability:
     ) -> frozenset[str]:
         """Objects ``o`` such that some relaxed-applicable instance of ``action`` has
         argument ``index`` equal to ``o`` and every argument ``j`` in ``chosen[j]``."""
-        return self._action(action).candidates(index, chosen)
+        bits = self._action(action).candidates(index, self._chosen(chosen))
+        return self._index.names(bits)
 
     def has_instance(self, action: str, chosen: Sequence[Set[str] | None]) -> bool:
-        return self._action(action).has_instance(chosen)
+        return self._action(action).has_instance(self._chosen(chosen))
 
     def instance_count(
         self, action: str, chosen: Sequence[Set[str] | None], limit: int | None = None
     ) -> int:
         """The number of relaxed-applicable instances (distinct argument tuples)
         within ``chosen``, counted without listing them; with ``limit``, at most that."""
-        return self._action(action).instance_count(chosen, limit)
+        return self._action(action).instance_count(self._chosen(chosen), limit)
+
+    def _chosen(self, chosen: Sequence[Set[str] | None]) -> list[Bits | None]:
+        return [None if allowed is None else self._index.bits(allowed) for allowed in chosen]
 
     def _action(self, name: str) -> ActionInstances:
         instances = self._instances.get(name)
@@ -107,21 +148,31 @@ class Reachability:
                 domains[variable] = self._objects if objects is None else objects
             params = tuple(p.name for p in action.params)
             instances = ActionInstances(
-                params, placement, body, domains, self._reached, self._initial
+                params, placement, body, domains, self._reached, self._initial, self._index
             )
             self._instances[name] = instances
         return instances
 
     # --- types ----------------------------------------------------------------------
 
-    def _domain(self, types: Sequence[str]) -> frozenset[str] | None:
+    def _objects_of(self, type_name: str) -> Bits:
+        bits = self._type_bits.get(type_name)
+        if bits is None:
+            bits = self._index.bits(self.problem.objects_of_type(type_name))
+            self._type_bits[type_name] = bits
+        return bits
+
+    def _domain(self, types: Sequence[str]) -> Bits | None:
         """Objects of all ``types``; None if that is every object."""
         specific = [t for t in types if t != ROOT_TYPE]
         if not specific:
             return None
-        return reduce(frozenset.intersection, map(self.problem.objects_of_type, specific))
+        bits = self._objects
+        for type_name in specific:
+            bits &= self._objects_of(type_name)
+        return bits
 
-    def _guards(self, body: Body) -> dict[str, frozenset[str] | None]:
+    def _guards(self, body: Body) -> dict[str, Bits | None]:
         return {variable: self._domain(types) for variable, types in body.types.items()}
 
     def _declared_types(self, guarded) -> dict[str, tuple[str, ...]]:
@@ -137,9 +188,9 @@ class Reachability:
             if types is None:
                 continue
             for term, required in zip(rule.head.terms, types, strict=True):
-                objects = self.problem.objects_of_type(required)
-                values = guards.get(term) if is_variable(term) else {term}
-                if required != ROOT_TYPE and (values is None or not values <= objects):
+                objects = self._objects_of(required)
+                values = guards.get(term) if is_variable(term) else 1 << self._index.id(term)
+                if required != ROOT_TYPE and (values is None or values & ~objects):
                     del declared[rule.head.predicate]
                     break
         return declared
@@ -150,13 +201,38 @@ class Reachability:
         return all(domain.is_subtype(objects[c], t) for c, t in body.constant_types)
 
 
-def _relations(state: State) -> Relations:
+class _Atoms(Set[tuple[str, ...]]):
+    """The tuples of a factorised relation, as object names."""
+
+    def __init__(self, relation: Factorised | None, index: ObjectIndex) -> None:
+        self._relation = relation
+        self._index = index
+
+    def __contains__(self, args: object) -> bool:
+        if self._relation is None or not isinstance(args, tuple):
+            return False
+        if len(args) != self._relation.arity:
+            return False
+        ids = [self._index.get(a) for a in args]
+        return None not in ids and self._relation.contains(ids)
+
+    def __iter__(self) -> Iterator[tuple[str, ...]]:
+        if self._relation is not None:
+            name = self._index.name
+            for ids in self._relation.tuples():
+                yield tuple(name(i) for i in ids)
+
+    def __len__(self) -> int:
+        return 0 if self._relation is None else self._relation.count()
+
+
+def _relations(state: State, index: ObjectIndex) -> Relations:
     relations = Relations()
-    groups: dict[str, list[Args]] = {}
+    groups: dict[str, list[tuple[int, ...]]] = {}
     for fact in state:
-        groups.setdefault(fact.predicate, []).append(tuple(fact.args))
+        groups.setdefault(fact.predicate, []).append(tuple(map(index.id, fact.args)))
     for predicate, atoms in groups.items():
-        relations.add(predicate, atoms)
+        relations.add(predicate, Factorised.from_tuples(len(atoms[0]), atoms))
     return relations
 
 

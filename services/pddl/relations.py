@@ -1,58 +1,43 @@
-"""A growing store of ground atoms with hash indexes, for lifted joins.
+"""A growing store of named relations over object ids, for the relaxed fixpoint.
 
-Atoms are kept as argument tuples per predicate (an object-fluent value is the last
-argument). An index on a list of argument positions maps the values at those positions
-to the atoms that have them; it is built on first request and kept current as atoms are
-added, so joins of the fixpoint and later queries share it.
+Each name (a predicate, a function with its value appended, or an intermediate relation
+of the fixpoint) holds one :class:`~services.pddl.factorised.Factorised` relation; adding
+to it returns exactly the part that was new, which drives semi-naive evaluation.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Set
+from collections.abc import Iterable
 
-Key = tuple[str, ...]
-Args = tuple[str, ...]
+from services.pddl.factorised import Factorised
 
 
 class Relations:
     def __init__(self) -> None:
-        self._atoms: dict[str, set[Args]] = {}
-        self._indexes: dict[str, dict[tuple[int, ...], dict[Key, list[Args]]]] = {}
+        self._relations: dict[str, Factorised] = {}
 
-    def atoms(self, predicate: str) -> Set[Args]:
-        """The argument tuples of ``predicate`` (a live, read-only view)."""
-        return self._atoms.get(predicate, frozenset())
+    def get(self, name: str) -> Factorised | None:
+        """The relation stored under ``name``; None if nothing was ever added to it."""
+        return self._relations.get(name)
 
-    def predicates(self) -> Iterable[str]:
-        return self._atoms.keys()
+    def names(self) -> Iterable[str]:
+        return self._relations.keys()
 
-    def add(self, predicate: str, atoms: Iterable[Args]) -> set[Args]:
-        """Add atoms; returns the ones that were new."""
-        known = self._atoms.setdefault(predicate, set())
-        new = {a for a in atoms if a not in known}
-        known |= new
-        for positions, index in self._indexes.get(predicate, {}).items():
-            _insert(index, positions, new)
+    def add(self, name: str, relation: Factorised) -> Factorised:
+        """Add the tuples of ``relation``; returns the ones that were new."""
+        known = self._relations.get(name)
+        if known is None:
+            self._relations[name] = relation
+            return relation
+        new = relation.difference(known)
+        if new:
+            self._relations[name] = known.union(new)
         return new
 
-    def index(self, predicate: str, positions: tuple[int, ...]) -> dict[Key, list[Args]]:
-        by_positions = self._indexes.setdefault(predicate, {})
-        index = by_positions.get(positions)
-        if index is None:
-            index = {}
-            _insert(index, positions, self.atoms(predicate))
-            by_positions[positions] = index
-        return index
+    def tuple_count(self) -> int:
+        """Tuples over all names, counted from the products."""
+        return sum(relation.count() for relation in self._relations.values())
 
-    def __len__(self) -> int:
-        return sum(len(atoms) for atoms in self._atoms.values())
-
-
-def _insert(index: dict[Key, list[Args]], positions: tuple[int, ...], atoms: Iterable[Args]):
-    for args in atoms:
-        key = tuple(args[p] for p in positions)
-        bucket = index.get(key)
-        if bucket is None:
-            index[key] = [args]
-        else:
-            bucket.append(args)
+    def box_count(self) -> int:
+        """Boxes over all names: the size of the factorised store."""
+        return sum(len(relation.boxes()) for relation in self._relations.values())
