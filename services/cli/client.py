@@ -16,16 +16,18 @@ import os
 import re
 import sys
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 import zenoh
 
 from schemas.base import Topic
 from schemas.errors import ErrorCode
-from services.pddl import Domain, PddlError, load_domain
 from services.runtime.bus import RequestError
 from services.runtime.config import DEFAULT_PORT, ROUTER_ENV, endpoint, zenoh_config_json
 from services.runtime.zenoh_bus import ZenohBus
+
+if TYPE_CHECKING:
+    from services.pddl import Domain
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -113,17 +115,20 @@ def add_domain_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def domain_file(name: str, given: Path | None) -> Path:
+def domain_file(name: str | None, given: Path | None) -> Path:
     """`given`, or the repository's file of the kb's domain `name`."""
     if given is not None:
         return given
-    if not _DOMAIN_NAME.fullmatch(name):
+    if name is None or not _DOMAIN_NAME.fullmatch(name):
         raise CommandError(f"the kb's domain name {name!r} is not a folder name: give --domain")
     return DOMAINS / name / "domain.pddl"
 
 
-def load_world_domain(name: str, given: Path | None) -> Domain:
-    """The domain the kb's world is in; CommandError (EXIT_USAGE) if it cannot be read."""
+def load_world_domain(name: str | None, given: Path | None) -> Domain:
+    """The domain the kb's world (of domain `name`, None: not known) is in, from `given`
+    or the repository; CommandError (EXIT_USAGE) if it cannot be read or is another."""
+    from services.pddl import PddlError, load_domain  # only the commands that need it
+
     path = domain_file(name, given)
     try:
         domain = load_domain(path)
@@ -134,7 +139,7 @@ def load_world_domain(name: str, given: Path | None) -> Domain:
         ) from None
     except PddlError as error:
         raise CommandError(str(error), EXIT_USAGE) from None
-    if domain.name != name:
+    if name is not None and domain.name != name:
         raise CommandError(
             f"{path} defines domain {domain.name!r}, the kb's world is in {name!r}", EXIT_USAGE
         )
