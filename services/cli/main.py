@@ -13,7 +13,18 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMANDS: tuple[str, ...] = ("up", "status", "gen", "inspect", "menu", "bench")
+COMMANDS: tuple[str, ...] = (
+    "up",
+    "status",
+    "gen",
+    "inspect",
+    "menu",
+    "bench",
+    "state",
+    "plan",
+    "goal",
+    "watch",
+)
 
 
 def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
