@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from enum import Enum
 
@@ -197,9 +197,10 @@ class RebaseReport:
 class GoalMenu:
     """A goal-formulation session over one problem.
 
-    ``problem_or_state``: a :class:`Problem` (its initial state is the world), or a
-    ``(problem, state)`` pair. ``reachability``: defaults to the lifted relaxed
-    reachability of the state; pass :class:`TypedReachability` to ignore preconditions.
+    ``state`` defaults to the problem's initial state. ``reachability``: the state's
+    :class:`Reachability`, or a factory ``(problem, state) -> Reachability`` called for
+    every state the session moves to; default: services.pddl's lifted relaxed
+    reachability. :class:`TypedReachability` ignores preconditions.
     """
 
     def __init__(
@@ -207,7 +208,7 @@ class GoalMenu:
         problem: Problem,
         state: State | None = None,
         vocabulary: Vocabulary | None = None,
-        reachability: Reachability | None = None,
+        reachability: Reachability | Callable[[Problem, State], Reachability] | None = None,
         binding_limit: int = DEFAULT_BINDING_LIMIT,
     ) -> None:
         self.problem = problem
@@ -217,15 +218,18 @@ class GoalMenu:
         self._load(problem.init if state is None else state)
         self._stack: list[Frame] = [Frame(None, ())]
 
-    def _load(self, state: State) -> None:
+    def _load(self, state: State, reachability: Reachability | None = None) -> None:
         self.state = state
         self.world = World(self.problem.domain, self.problem.all_objects(), state)
         self.partitioner = Partitioner(self.world, self.vocabulary)
         self.describer = Describer(self.world, self.vocabulary, self.partitioner.named)
-        if self._fixed_reachability is not None and not callable(self._fixed_reachability):
-            self.reach = self._fixed_reachability
-        elif callable(self._fixed_reachability):
-            self.reach = self._fixed_reachability(self.problem, state)
+        configured = self._fixed_reachability
+        if reachability is not None:
+            self.reach = reachability
+        elif callable(configured):
+            self.reach = configured(self.problem, state)
+        elif configured is not None and not hasattr(self, "reach"):
+            self.reach = configured  # given for the first state only
         else:
             self.reach = relaxed(self.problem, state)
         self._menus: dict[int, tuple[Frame, Menu, Partition | None]] = {}
@@ -530,15 +534,19 @@ class GoalMenu:
 
     # --- rebasing ------------------------------------------------------------------------
 
-    def rebase(self, state: State) -> RebaseReport:
+    def rebase(self, state: State, reachability: Reachability | None = None) -> RebaseReport:
         """Move the session onto ``state`` (see the module docstring for the rules).
+
+        ``reachability`` is the new state's; without it the session's factory is asked,
+        or, if the session was given a fixed reachability object (which belongs to the
+        first state), the state is explored afresh.
 
         The new stack is the action menu, then for every kept choice the menu it was made
         in, then the menu after the last kept choice; ``back`` walks it as usual.
         Parameters the system settled (``open``, ``auto``) are recomputed, not kept.
         """
         old = self.frame
-        self._load(state)
+        self._load(state, reachability)
         self._stack = [Frame(None, ())]
         if old.action is None:
             return RebaseReport(())

@@ -59,6 +59,7 @@ class Describer:
         self.vocabulary = vocabulary
         self.named = named
         self._objects: dict[tuple[int, int], str] = {}
+        self._unique: dict[int, Reference | None] = {}
 
     # --- objects -----------------------------------------------------------------------
 
@@ -132,18 +133,28 @@ class Describer:
 
     def presentable(self, atom: Atom) -> Atom:
         """The atom with every unnamed object argument replaced by a nested reference to
-        it (``position(x, vase1)`` becomes ``position(x, y) ∧ vase(y) ∧ colored(y, red)``).
-        In this world both denote the same objects; the nested one is what people read."""
+        it (``position(x, vase1)`` becomes ``position(x, y) ∧ vase(y) ∧ colored(y, red)``)
+        when that reference singles the object out, so both denote the same objects in
+        this world; an object no reference tells apart keeps its name."""
         if not isinstance(atom, RelationAtom):
             return atom
         args: list[Term] = []
         for term in atom.args:
             index = self.world.index.get(term.name) if isinstance(term, ObjectTerm) else None
-            if index is not None and not self.named[index]:
-                args.append(NestedTerm(self.object_reference(index)))
-            else:
-                args.append(term)
+            nested = self._unique_reference(index) if index is not None else None
+            args.append(NestedTerm(nested) if nested is not None else term)
         return RelationAtom(atom.symbol, atom.position, tuple(args))
+
+    def _unique_reference(self, index: int) -> Reference | None:
+        """The object's own reference if it is unnamed and the reference singles it out."""
+        if index not in self._unique:
+            reference = None
+            if not self.named[index]:
+                candidate = self.object_reference(index)
+                if len(candidate.denote(self.world)) == 1:
+                    reference = candidate
+            self._unique[index] = reference
+        return self._unique[index]
 
     def common_reference(self, mask: np.ndarray) -> Reference:
         """The most specific reference of the menu's kinds true of every object in a
