@@ -24,6 +24,7 @@ COMMANDS: tuple[str, ...] = (
     "plan",
     "goal",
     "watch",
+    "replay",
 )
 
 

@@ -72,11 +72,21 @@ class Dispatcher:
 
     def __init__(self, name: str) -> None:
         self._calls: queue.SimpleQueue[Callable[[], None] | None] = queue.SimpleQueue()
+        self._pending = 0  # submitted, not yet finished
+        self._idle = threading.Condition()
         self._thread = threading.Thread(target=self._run, name=f"dispatch-{name}", daemon=True)
         self._thread.start()
 
     def submit(self, call: Callable[[], None]) -> None:
+        with self._idle:
+            self._pending += 1
         self._calls.put(call)
+
+    @property
+    def busy(self) -> bool:
+        """Whether a call is queued or running (a handler may submit more meanwhile)."""
+        with self._idle:
+            return self._pending > 0
 
     def _run(self) -> None:
         while (call := self._calls.get()) is not None:
@@ -84,6 +94,10 @@ class Dispatcher:
                 call()
             except Exception:
                 log.exception("callback failed")
+            finally:
+                with self._idle:
+                    self._pending -= 1
+                    self._idle.notify_all()
 
     def close(self, timeout_s: float = 5.0) -> None:
         self._calls.put(None)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import concurrent.futures
 import functools
 import threading
+import time
 from collections.abc import Callable
 
 from schemas.base import DEFAULT_NAMESPACE
@@ -26,6 +27,20 @@ class MemoryNetwork:
         self.queryables: list[tuple[str, MemoryBus, RawHandler]] = []
         self.tokens: dict[str, int] = {}
         self.watchers: list[tuple[str, MemoryBus, LivelinessCallback]] = []
+        self.buses: list[MemoryBus] = []
+
+    def settle(self, timeout_s: float = 30.0) -> None:
+        """Wait until no bus has work queued or running: every consequence of what was
+        sent so far has been handled. Raises TimeoutError naming the busy buses."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            with self.lock:
+                busy = [b.service for b in self.buses if b.dispatcher.busy]
+            if not busy:
+                return
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"buses still busy after {timeout_s:g} s: {', '.join(busy)}")
+            time.sleep(0.001)
 
 
 class _Entry(Declaration):
@@ -45,6 +60,8 @@ class MemoryBus(Bus):
         super().__init__(namespace=namespace, service=service)
         self.network = network
         self._entries: list[_Entry] = []
+        with network.lock:
+            network.buses.append(self)
 
     def _register(self, table: list, item: tuple) -> Declaration:  # type: ignore[type-arg]
         with self.network.lock:

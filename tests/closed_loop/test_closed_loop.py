@@ -13,6 +13,8 @@ from schemas.execution import GoalFailed, GoalReached, Replanned, StepStarted
 from schemas.goals import Goal
 from schemas.plans import PlanOutcome
 from services.recorder.recovery import Completeness, RecordingScan
+from services.replay.decisions import replay_decisions
+from tests.executor.loop import FETCH
 from tests.support.closed_loop import GoalWatcher, closed_loop_stack
 from tests.support.net import client_bus
 from tests.support.up import Up
@@ -66,6 +68,10 @@ def test_the_papers_disturbance_costs_exactly_two_extra_actions(tmp_path: Path) 
     topics = {m.channel.topic for m in RecordingScan(recording).messages()}
     for key in ("executor/events", "kb/delta", "sim/skill/events", "rpc/planner", "rpc/kb"):
         assert any(t.endswith(key) for t in topics), key
+    # Decision replay: the recorded inputs, fed to fresh in-process services, give the
+    # same plans, step for step.
+    replay = replay_decisions(recording, FETCH)
+    assert replay.same and len(replay.replayed) == 2
 
 
 def test_goal_made_true_by_the_world_ends_at_once_and_impossible_goals_fail_fast(
