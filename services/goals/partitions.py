@@ -132,8 +132,10 @@ class Partitioner:
     def named(self) -> Mask:
         """The individually named objects (individual references)."""
         world, vocabulary = self.world, self.vocabulary
+        by_type = {t: vocabulary.type_is_named(world.domain, t)
+                   for t in set(world.declared_type.values())}
         mask = np.array(
-            [vocabulary.is_named(n, world.domain, world.declared_type[n]) for n in world.names],
+            [n in vocabulary.objects or by_type[world.declared_type[n]] for n in world.names],
             dtype=bool,
         ).reshape(world.size)
         mask.setflags(write=False)

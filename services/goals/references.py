@@ -30,7 +30,7 @@ from typing import Union
 
 import numpy as np
 
-from services.goals.world import Feature, ObjectSet, World
+from services.goals.world import Feature, FeatureIndex, ObjectSet, World
 from services.pddl.model import Action, Add, Assign, Domain, is_variable
 
 _VARIABLES = "xyzuvw"
@@ -197,6 +197,8 @@ def _relation_mask(atom: RelationAtom, world: World) -> np.ndarray:
     index = world.features.get(atom.feature)
     if index is None or index.arity != len(atom.args) + 1:
         return world.nothing.mask
+    if len(atom.args) == 1:
+        return index.having_any(_binary_matching(atom.args[0], index, world))
     term_sets = [
         denote_mask(t.reference, world) if isinstance(t, NestedTerm) else None for t in atom.args
     ]
@@ -207,6 +209,23 @@ def _relation_mask(atom: RelationAtom, world: World) -> np.ndarray:
             for term, name, term_set in zip(atom.args, value, term_sets, strict=True)
         )
     return index.having_any(matching)
+
+
+def _binary_matching(term: Term, index: FeatureIndex, world: World) -> np.ndarray:
+    """Which value codes of a binary feature the one other argument accepts."""
+    matching = np.zeros(len(index.values), dtype=bool)
+    match term:
+        case ObjectTerm(name):
+            code = index.value_code((name,))
+            if code is not None:
+                matching[code] = True
+        case AnyTerm():
+            matching[:] = True
+        case NestedTerm(reference):
+            objects = index.value_objects(world.index)
+            known = objects >= 0
+            matching[known] = denote_mask(reference, world)[objects[known]]
+    return matching
 
 
 def _term_matches(term: Term, name: str, term_set: np.ndarray | None, world: World) -> bool:

@@ -131,8 +131,10 @@ class Vocabulary:
         """Whether an object is an individual reference: it has words of its own, or the
         nearest type on its ancestor chain that says ``named`` decides (the declared type
         first, then parents breadth first), else the file's default."""
-        if name in self.objects:
-            return True
+        return name in self.objects or self.type_is_named(domain, declared_type)
+
+    def type_is_named(self, domain: Domain, declared_type: str) -> bool:
+        """Whether objects of ``declared_type`` without words of their own are named."""
         frontier = [declared_type]
         seen: set[str] = set()
         while frontier:

@@ -161,6 +161,17 @@ class FeatureIndex:
         """The values of one object, sorted."""
         return tuple(self.values[c] for c in sorted(self.codes[self.subjects == obj]))
 
+    def value_objects(self, index: Mapping[str, int]) -> np.ndarray:
+        """For binary features: the object index of each value code, -1 for a value the
+        world does not know (built once)."""
+        cached = self.__dict__.get("_value_objects")
+        if cached is None:
+            cached = np.array([index.get(v[0], -1) if len(v) == 1 else -1 for v in self.values],
+                              dtype=np.int64).reshape(len(self.values))
+            cached.setflags(write=False)
+            self.__dict__["_value_objects"] = cached
+        return cached
+
     @cached_property
     def single_value(self) -> np.ndarray:
         """For functional features: code per object, -1 where the object has none."""
@@ -264,42 +275,47 @@ class World:
     # --- facts -------------------------------------------------------------------------
 
     def _build_features(self, state: State) -> dict[Feature, FeatureIndex]:
-        rows: dict[Feature, list[tuple[int, tuple[str, ...]]]] = {}
-        arity: dict[str, int] = {}
+        rows: dict[str, list[tuple[str, ...]]] = {}
         for fact in state:
-            args = fact.args
-            if not args or any(a not in self.index for a in args):
-                continue
-            arity[fact.predicate] = len(args)
-            for position, obj in enumerate(args):
-                rest = args[:position] + args[position + 1 :]
-                rows.setdefault(Feature(fact.predicate, position), []).append(
-                    (self.index[obj], rest)
-                )
+            rows.setdefault(fact.predicate, []).append(fact.args)
+        index = self.index
         features: dict[Feature, FeatureIndex] = {}
-        for feature in sorted(rows, key=lambda f: (f.symbol, f.position)):
-            pairs = rows[feature]
-            values = tuple(sorted({rest for _, rest in pairs}))
-            code_of = {value: code for code, value in enumerate(values)}
-            subjects = np.array([s for s, _ in pairs], dtype=np.int64)
-            codes = np.array([code_of[rest] for _, rest in pairs], dtype=np.int64)
-            order = np.lexsort((codes, subjects))
-            subjects, codes = subjects[order], codes[order]
-            holders = np.zeros(self.size, dtype=bool)
-            holders[subjects] = True
-            functional = bool(np.unique(subjects).size == subjects.size)
-            for array in (subjects, codes):
-                array.setflags(write=False)
-            features[feature] = FeatureIndex(
-                feature,
-                arity[feature.symbol],
-                subjects,
-                codes,
-                values,
-                functional,
-                _frozen_mask(holders),
-            )
+        for symbol in sorted(rows):
+            known = [args for args in rows[symbol] if args and all(a in index for a in args)]
+            if not known:
+                continue
+            arity = len(known[0])
+            table = np.array([[index[a] for a in args] for args in known], dtype=np.int64)
+            table = table.reshape(len(known), arity)
+            for position in range(arity):
+                features[Feature(symbol, position)] = self._feature(symbol, position, table)
         return features
+
+    def _feature(self, symbol: str, position: int, table: np.ndarray) -> FeatureIndex:
+        """One feature from the facts of its symbol (one row of object indices each).
+
+        Object indices follow sorted names, so sorting value tuples of indices sorts them
+        by name too: codes are deterministic.
+        """
+        subjects = table[:, position]
+        rest = np.delete(table, position, axis=1)
+        if rest.shape[1] == 0:
+            unique = np.zeros((1, 0), dtype=np.int64)
+            codes = np.zeros(len(subjects), dtype=np.int64)
+        else:
+            unique, codes = np.unique(rest, axis=0, return_inverse=True)
+            codes = codes.reshape(-1)
+        names = self.names
+        values = tuple(tuple(names[i] for i in row) for row in unique.tolist())
+        order = np.lexsort((codes, subjects))
+        subjects, codes = subjects[order].copy(), codes[order].astype(np.int64)
+        holders = np.zeros(self.size, dtype=bool)
+        holders[subjects] = True
+        functional = bool(np.unique(subjects).size == subjects.size)
+        for array in (subjects, codes):
+            array.setflags(write=False)
+        return FeatureIndex(Feature(symbol, position), table.shape[1], subjects, codes, values,
+                            functional, _frozen_mask(holders))
 
     def is_function(self, symbol: str) -> bool:
         return self.domain.is_function(symbol)
