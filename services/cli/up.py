@@ -10,7 +10,7 @@ from services.supervisor.launch import REPO_ROOT, run_up
 
 NAME = "up"
 HELP = "host the Zenoh router and run a stack of services until Ctrl-C (recorded to MCAP)"
-DEFAULT_STACK = REPO_ROOT / "deploy" / "stacks" / "foundation.toml"
+DEFAULT_STACK = REPO_ROOT / "deploy" / "stacks" / "closed-loop.toml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
