@@ -12,7 +12,7 @@ import pytest
 
 from services.goals import EntryKind
 from tests.properties.semantics import denotes
-from tests.properties.worlds import MENU_WORLDS, session, world
+from tests.properties.worlds import MENU_WORLDS, MOVED_WORLDS, disturbed_state, session, world
 
 WALKS_PER_ACTION = 3
 _PICKS = (EntryKind.REFINE, EntryKind.OTHER, EntryKind.ANY)
@@ -20,7 +20,7 @@ _PICKS = (EntryKind.REFINE, EntryKind.OTHER, EntryKind.ANY)
 
 def check_menu(menu, problem) -> int:
     """Assert the entry rules on the current argument menu; the number of entries seen."""
-    state = problem.init
+    state = menu.state
     current = menu.frame.current
     candidates = set(current.candidates.names())
     assert candidates, "an argument menu with no candidates"
@@ -42,16 +42,29 @@ def check_menu(menu, problem) -> int:
     return len(entries)
 
 
-@pytest.mark.parametrize(("objects", "seed"), MENU_WORLDS)
-def test_every_entry_denotes_exactly_its_formula(objects, seed):
-    problem = world(objects, seed)
-    rng = random.Random(seed)
+def walk_all_actions(problem, state, rng) -> int:
+    """Seeded random walks through every action's menus; entries checked."""
     checked = 0
-    for action in session(problem).actions():
+    for action in session(problem, state).actions():
         for _ in range(WALKS_PER_ACTION):
-            menu = session(problem)
+            menu = session(problem, state)
             menu.choose(action)
             while not menu.is_complete:
                 checked += check_menu(menu, problem)
                 menu.choose(rng.choice([e for e in menu.menu.entries if e.kind in _PICKS]))
-    assert checked > 0
+    return checked
+
+
+@pytest.mark.parametrize(("objects", "seed"), MENU_WORLDS)
+def test_every_entry_denotes_exactly_its_formula(objects, seed):
+    problem = world(objects, seed)
+    assert walk_all_actions(problem, problem.init, random.Random(seed)) > 0
+
+
+@pytest.mark.parametrize(("objects", "seed"), MOVED_WORLDS)
+def test_entries_denote_their_formulas_in_rearranged_worlds(objects, seed):
+    problem = world(objects, seed)
+    rng = random.Random(seed)
+    state = disturbed_state(problem, rng)
+    assert state != problem.init
+    assert walk_all_actions(problem, state, rng) > 0

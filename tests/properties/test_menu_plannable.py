@@ -1,6 +1,7 @@
 """Menus offer only what Fast Downward can plan, and never what it cannot.
 
-*Offered => plannable*: in each small generated world, every entry of every action's first
+*Offered => plannable*: in each small generated world (and one rearranged by
+``disturbed_state``), every entry of every action's first
 argument menu, completed with ``any`` for the parameters after it, is a goal Fast Downward
 solves (and the plan really reaches it: checked by replaying the plan).
 
@@ -11,13 +12,22 @@ a goal, had it been offered, has no plan.
 
 from __future__ import annotations
 
+import random
+
 import pytest
 
 from services.goals import EntryKind
 from services.goals.goal import compile_goal
 from services.pddl import PlanOutcome, run_fast_downward
 from services.pddl.semantics import holds, successor
-from tests.properties.worlds import PLAN_WORLDS, SEARCH, session, world
+from tests.properties.worlds import (
+    DISTURBED_PLAN_WORLDS,
+    PLAN_WORLDS,
+    SEARCH,
+    disturbed_state,
+    session,
+    world,
+)
 
 pytestmark = pytest.mark.integration
 
@@ -29,6 +39,8 @@ def complete_with_any(menu):
 
 
 def assert_plannable(problem, goal, what: str) -> None:
+    """Fast Downward solves ``goal`` from the problem's initial state, and replaying the
+    plan there really reaches it."""
     result = run_fast_downward(goal.task(problem), search=SEARCH, time_limit_s=30)
     assert result.outcome is PlanOutcome.SOLVED, f"{what}: {result.outcome} for {goal.pddl}"
     state = problem.init
@@ -38,9 +50,8 @@ def assert_plannable(problem, goal, what: str) -> None:
     assert holds(goal.compiled.condition, extended, problem), f"{what}: plan misses the goal"
 
 
-@pytest.mark.parametrize(("objects", "seed"), PLAN_WORLDS)
-def test_every_first_entry_leads_to_a_plannable_goal(objects, seed):
-    problem = world(objects, seed)
+def check_first_entries(problem) -> None:
+    """Every entry of every action's first argument menu leads to a plannable goal."""
     for action in session(problem).actions():
         probe = session(problem)
         probe.choose(action)
@@ -54,6 +65,17 @@ def test_every_first_entry_leads_to_a_plannable_goal(objects, seed):
             menu.choose(action)
             menu.choose(entry.index)
             assert_plannable(problem, complete_with_any(menu), f"{action} / {entry.formula}")
+
+
+@pytest.mark.parametrize(("objects", "seed"), PLAN_WORLDS)
+def test_every_first_entry_leads_to_a_plannable_goal(objects, seed):
+    check_first_entries(world(objects, seed))
+
+
+@pytest.mark.parametrize(("objects", "seed"), DISTURBED_PLAN_WORLDS)
+def test_every_first_entry_is_plannable_in_a_rearranged_world(objects, seed):
+    problem = world(objects, seed)
+    check_first_entries(problem.with_init(disturbed_state(problem, random.Random(seed))))
 
 
 def _with_lost_things_and_no_beer(objects: int, seed: int):
