@@ -59,7 +59,21 @@ EXIT_INTERRUPTED = 130
 _GONE = object()  # queued when the executor's token disappears
 
 
+EXAMPLES = """\
+examples:
+  refplan goal "(= (position cup1) dining-table)"
+  refplan goal --action drop --arg cup1 --arg dining-table --id g1
+  refplan goal --action give --arg cup1,cup2 --no-wait
+  refplan goal --cancel g1
+
+exit status: 0 goal reached (or accepted, with --no-wait), 1 failed, cancelled or no
+system, 2 bad arguments
+"""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EXAMPLES
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     add_goal_arguments(parser)
     parser.add_argument("--id", default="", help="the goal's id (default: cli-<random hex>)")
     parser.add_argument(

@@ -42,7 +42,19 @@ PLANNER_DEFAULT_WAIT_S = 60.0  # the planner's own default limit is 30 s
 _EXIT = {PlanOutcome.SOLVED: EXIT_OK, PlanOutcome.GOAL_HOLDS: EXIT_OK}
 
 
+EXAMPLES = """\
+examples:
+  refplan plan "(= (position cup1) dining-table)"
+  refplan plan --action drop --arg cup1 --arg dining-table
+  refplan plan --action drop --arg ?f=shelf-right,dining-table --json
+
+exit status: 0 a plan (or the goal holds already), 1 no plan or no system, 2 bad goal
+"""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EXAMPLES
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     add_goal_arguments(parser)
     parser.add_argument(
         "--time-limit-s",

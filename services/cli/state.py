@@ -1,11 +1,10 @@
 """`refplan state`: the kb's world state, one fact per line in PDDL syntax.
 
-Without the domain file the facts print as atoms, with a warning.
-
 `--predicate position --arg cup1` shows only the facts matching the pattern (an `--arg`
 of `_` matches any value, as an empty one does on the wire). Fluents print as
 `(= (position cup1) shelf-left)`; the function names come from the domain file
-(`--domain`, or `domains/<domain>/domain.pddl` of the repository).
+(`--domain`, or `domains/<domain>/domain.pddl` of the repository); without it the facts
+print as atoms, with a warning.
 """
 
 from __future__ import annotations
@@ -33,7 +32,17 @@ HELP = "print the kb's world state: revision and facts (optionally only those ma
 ANY_VALUE = "_"
 
 
+EXAMPLES = """\
+examples:
+  refplan state
+  refplan state --predicate position --arg cup1
+  refplan state --predicate in --arg _ --arg pantry --json
+"""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EXAMPLES
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.add_argument("--predicate", default="", help="only facts of this predicate/function")
     parser.add_argument(
         "--arg",

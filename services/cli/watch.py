@@ -34,7 +34,17 @@ HELP = "print execution events (and kb deltas with --deltas) live, one line each
 EXIT_INTERRUPTED = 130
 
 
+EXAMPLES = """\
+examples:
+  refplan watch
+  refplan watch --deltas --goal g1
+  refplan watch --json --count 10
+"""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EXAMPLES
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.add_argument("--deltas", action="store_true", help="also print kb deltas")
     parser.add_argument("--goal", default="", metavar="ID", help="only the events of goal ID")
     parser.add_argument(
