@@ -126,6 +126,10 @@ class GoalsService:
                     view = self.table.back(session_id)
                 case MenuClose(session_id=session_id):
                     return self.table.close(session_id)
+                case _:
+                    raise ServiceError(
+                        ErrorCode.INVALID, f"unexpected request {type(request).__name__}"
+                    )
         except UnknownSession as error:
             raise ServiceError(ErrorCode.NOT_FOUND, str(error)) from None
         except (BadChoice, BadSessionId) as error:
