@@ -117,7 +117,9 @@ def _cut(boxes: Iterable[Box], names: Sequence[str], tests: Sequence[Test]) -> l
     return boxes
 
 
-def match_boxes(boxes: Iterable[Box], terms: Sequence[Term], allowed: Mapping[str, Bits]) -> list[Box]:
+def match_boxes(
+    boxes: Iterable[Box], terms: Sequence[Term], allowed: Mapping[str, Bits]
+) -> list[Box]:
     """The boxes of an atom pattern's matches, over its distinct variables in order of
     first occurrence: a constant's set must hold it, a repeated variable takes the
     intersection of its sets, and a variable in ``allowed`` is cut down to those objects."""
@@ -253,8 +255,8 @@ def _pairs(left: Sequence[Box], right: Sequence[Box], width: int) -> Iterable[tu
     whose set there is a single object)."""
     if width == 0 or len(left) * len(right) <= _PAIRS_BY_INDEX:
         return ((a, b) for a in left for b in right)
-    probes, indexed, swapped = (left, right, False) if len(left) <= len(right) else (
-        right, left, True
+    probes, indexed, swapped = (
+        (left, right, False) if len(left) <= len(right) else (right, left, True)
     )
     single: dict[int, list[Box]] = {}
     wide: list[Box] = []

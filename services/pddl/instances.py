@@ -13,10 +13,11 @@ intersections, without looking at a single tuple.
 Exactness: when the network is Berge-acyclic (no cycle through variables and
 constraints, as in every action of the household domain), GAC leaves exactly the values
 that occur in some solution, so :meth:`candidates` is one GAC pass. Otherwise each value
-left by GAC is confirmed by a search for a solution. Counting branches on one variable at
-a time and multiplies the counts of the independent parts that remain, so a variable
-that no constraint ties to an unassigned one adds a factor of its domain size instead of
-being enumerated.
+left by GAC is confirmed by a search for a solution. Counting splits the open variables
+into independent parts and multiplies their counts: a variable that no constraint ties
+to another open one adds a factor of its domain size, a part that one reachable-atom
+constraint ties together is counted from that constraint's boxes, and any other part
+branches on one variable at a time.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
-from services.pddl.factorised import Box
+from services.pddl.factorised import Box, Factorised
 from services.pddl.fixpoint import Term, match_boxes
 from services.pddl.model import is_variable
 from services.pddl.objectsets import Bits, ObjectIndex, members
@@ -67,9 +68,7 @@ class ActionInstances:
         index: ObjectIndex,
     ) -> None:
         self._params = params
-        self._placement = {
-            p: t if is_variable(t) else index.id(t) for p, t in placement.items()
-        }
+        self._placement = {p: t if is_variable(t) else index.id(t) for p, t in placement.items()}
         self._satisfiable = body.satisfiable
         self._type_domains = dict(type_domains)
         self._ground_holds = True
@@ -108,9 +107,7 @@ class ActionInstances:
             return 1 << target
         if self._acyclic:
             return domains[target]
-        return sum(
-            1 << v for v in members(domains[target]) if self._extends(domains, target, v)
-        )
+        return sum(1 << v for v in members(domains[target]) if self._extends(domains, target, v))
 
     def has_instance(self, chosen: Sequence[Bits | None]) -> bool:
         return self.instance_count(chosen, limit=1) > 0
@@ -182,6 +179,9 @@ class ActionInstances:
             return domains[component[0]].bit_count() if branching else 1
         if not branching:
             return int(self._acyclic or self._solvable(component, domains))
+        direct = self._box_count(component, domains, param_variables)
+        if direct is not None:
+            return direct
         variable = min(branching, key=lambda v: domains[v].bit_count())
         count = 0
         for value in members(domains[variable]):
@@ -192,6 +192,36 @@ class ActionInstances:
             if limit is not None and count >= limit:
                 break
         return count
+
+    def _box_count(self, component, domains, param_variables) -> int | None:
+        """The count of a component that a single reachable-atom constraint links: its
+        boxes cut to the domains, projected on the parameters. Constraints on one open
+        variable are already enforced by GAC. None if the component is not of that kind."""
+        scope = set(component)
+        linking = [c for c in self._constraints if len(scope.intersection(c.variables)) > 1]
+        if len(linking) != 1 or linking[0].kind is not _Kind.REACHED:
+            return None
+        (constraint,) = linking
+        keep = [
+            k for k, v in enumerate(constraint.variables) if v in scope and v in param_variables
+        ]
+        boxes = []
+        for box in constraint.boxes:
+            cut = [
+                objects & domains[v] for objects, v in zip(box, constraint.variables, strict=True)
+            ]
+            if all(cut):
+                boxes.append(tuple(cut[k] for k in keep))
+        if scope <= param_variables:
+            # Dropping only single-valued variables keeps the boxes disjoint.
+            total = 0
+            for box in boxes:
+                product = 1
+                for objects in box:
+                    product *= objects.bit_count()
+                total += product
+            return total
+        return Factorised.from_boxes(len(keep), boxes).count()
 
     def _extends(self, domains: Domains, variable: str, value: int) -> bool:
         reduced = self._propagate({**domains, variable: 1 << value})
@@ -297,9 +327,13 @@ def _distinct_support(constraint: _Constraint, domains: Domains) -> dict[str, Bi
     right_values = domains[right] if isinstance(right, str) else 1 << right
     supported = {}
     if isinstance(left, str):
-        supported[left] = left_values & ~right_values if right_values.bit_count() == 1 else left_values
+        supported[left] = (
+            left_values & ~right_values if right_values.bit_count() == 1 else left_values
+        )
     if isinstance(right, str):
-        supported[right] = right_values & ~left_values if left_values.bit_count() == 1 else right_values
+        supported[right] = (
+            right_values & ~left_values if left_values.bit_count() == 1 else right_values
+        )
     return supported
 
 

@@ -75,10 +75,16 @@ def test_reachability_from_another_state(domains):
 
 
 @pytest.mark.slow
-def test_thousand_objects_is_fast(domains):
+@pytest.mark.parametrize(("objects", "explore_s"), [(1_000, 0.5), (10_000, 5.0)])
+def test_large_worlds_are_fast_and_stay_factorised(domains, objects, explore_s):
+    """Generous bounds for a shared machine; the targets are 0.1 s and 1.5 s."""
     import time
 
-    problem = parse_problem(household_problem(1000, seed=7), domains["household"])
+    problem = parse_problem(household_problem(objects, seed=7), domains["household"])
     start = time.perf_counter()
-    relaxed_reachability(problem)
-    assert time.perf_counter() - start < 5
+    reach = relaxed_reachability(problem)
+    assert time.perf_counter() - start < explore_s
+    flowers = problem.objects_of_type("flower")
+    vases = problem.objects_of_type("vase")
+    assert len(reach.args_of("position")) >= len(flowers) * len(vases)
+    assert reach.store_size().boxes < 200
