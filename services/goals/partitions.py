@@ -309,7 +309,15 @@ class Partitioner:
         per_subject[has_value] = codes[value_objects[index.single_value[has_value]]]
         parts = []
         for code in np.unique(per_subject[candidates & (per_subject >= 0)]):
-            nested = Reference((atoms[code],))
+            members = candidates & (per_subject == code)
+            inner_atom = atoms[code]
+            nested = Reference((inner_atom,))
+            if not isinstance(inner_atom, TypeAtom):
+                # Name the values' type too ("on a vase on the shelf"): it holds for every
+                # value in the group, so the entry still denotes exactly its members.
+                values = np.zeros(self.world.size, dtype=bool)
+                values[value_objects[index.single_value[members]]] = True
+                nested = Reference((TypeAtom(self.world.most_specific_type(values)), inner_atom))
             atom = RelationAtom(index.feature.symbol, index.feature.position, (NestedTerm(nested),))
-            parts.append(Part(atom, candidates & (per_subject == code)))
+            parts.append(Part(atom, members))
         return parts, tuple(NotAtom(p.atom) for p in parts)  # type: ignore[arg-type]

@@ -194,6 +194,12 @@ class Describer:
         noun = self.vocabulary.noun(type_name) if type_name else "thing"
         before: list[str] = []
         after: list[str] = []
+        negations = [a for a in atoms if isinstance(a, NotAtom)]
+        if len(negations) > 2:
+            # An `other` entry negates every offered entry: name two, count the rest.
+            first, second = (self.atom(a.atom, depth) for a in negations[:2])
+            after.append(f"not {first}, {second} or {len(negations) - 2} more")
+            atoms = [a for a in atoms if not isinstance(a, NotAtom)]
         for atom in atoms:
             text = self.atom(atom, depth)
             if (isinstance(atom, RelationAtom)

@@ -114,6 +114,6 @@ def test_nested_partition_groups_too_many_values(domain: Domain) -> None:
     formulas = {format_atom(part.atom, 0): world.wrap(part.mask).names()
                 for part in partition.parts}
     assert formulas == {
-        "position(x, y) ∧ in(y, kitchen)": ("c1",),
-        "position(x, y) ∧ in(y, pantry)": ("c2", "c3", "c4"),
+        "position(x, y) ∧ furniture(y) ∧ in(y, kitchen)": ("c1",),
+        "position(x, y) ∧ furniture(y) ∧ in(y, pantry)": ("c2", "c3", "c4"),
     }
