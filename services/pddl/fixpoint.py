@@ -11,11 +11,8 @@ does not reach the head is projected away as soon as its atoms are joined. Inter
 relations are stored like atoms (under names starting with ``#``).
 
 Every relation is a :class:`~services.pddl.factorised.Factorised` union of products, and
-the steps work on its boxes without expanding them: a select intersects a box's sets
-with the pattern's constants and types, a join pairs the boxes of its two sides whose sets
-of every shared variable intersect and keeps the intersection, and a variable that only
-one side binds stays a whole set. A static test cuts a box into the few boxes that avoid
-the forbidden values (an inequality of two variables costs one box per common value).
+the steps work on its boxes with the operations of :mod:`services.pddl.boxes`, never on
+single tuples: 2,000 flowers that may stand in any of 1,500 vases are derived as one box.
 
 Evaluation is semi-naive: in each round, a step combines what its inputs gained in the
 previous round with everything they hold; the fixpoint is reached when a round adds
@@ -27,146 +24,15 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence, Set
 from dataclasses import dataclass
 
+from services.pddl.boxes import Absent, Distinct, Term, Test, cut, join, match, place
 from services.pddl.factorised import Box, Factorised
 from services.pddl.model import is_variable
-from services.pddl.objectsets import Bits, ObjectIndex, members
+from services.pddl.objectsets import Bits, ObjectIndex
 from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, Pattern, Rule
 
 Domains = Mapping[str, Bits | None]
 """Per variable, the objects its types allow; None if any object will do."""
-
-Term = str | int
-"""A variable name, or the id of an object."""
-
-_PAIRS_BY_INDEX = 1024
-"""Above this many box pairs, a join looks up the boxes of one side by a shared value."""
-
-
-@dataclass(frozen=True, slots=True)
-class _Distinct:
-    """The values of two terms differ; at least one of them is a variable."""
-
-    left: Term
-    right: Term
-
-    @property
-    def variables(self) -> tuple[str, ...]:
-        return tuple(t for t in (self.left, self.right) if isinstance(t, str))
-
-    def cut(self, box: Box, names: Sequence[str]) -> list[Box]:
-        """The tuples of ``box`` (over ``names``) with distinct values, as boxes."""
-        if isinstance(self.right, int) or isinstance(self.left, int):
-            variable, constant = (
-                (self.left, self.right) if isinstance(self.right, int) else (self.right, self.left)
-            )
-            i = names.index(variable)
-            kept = box[i] & ~(1 << constant)
-            return [_with(box, {i: kept})] if kept else []
-        i, j = names.index(self.left), names.index(self.right)
-        common = box[i] & box[j]
-        if not common:
-            return [box]
-        pieces = [_with(box, {i: box[i] ^ common}), _with(box, {i: common, j: box[j] ^ common})]
-        pieces += [_with(box, {i: 1 << c, j: common ^ (1 << c)}) for c in members(common)]
-        return [piece for piece in pieces if all(piece)]
-
-
-@dataclass(frozen=True, slots=True)
-class _Absent:
-    """The values of ``variables`` form none of the tuples of the ``forbidden`` boxes (an
-    atom of a static predicate, matched against its initial atoms)."""
-
-    variables: tuple[str, ...]
-    forbidden: tuple[Box, ...]
-
-    def cut(self, box: Box, names: Sequence[str]) -> list[Box]:
-        positions = [names.index(v) for v in self.variables]
-        pieces = [box]
-        for forbidden in self.forbidden:
-            pieces = [rest for piece in pieces for rest in _subtract(piece, positions, forbidden)]
-        return pieces
-
-
-Test = _Distinct | _Absent
-
-
-def _with(box: Box, changes: Mapping[int, Bits]) -> Box:
-    return tuple(changes.get(i, objects) for i, objects in enumerate(box))
-
-
-def _subtract(box: Box, positions: Sequence[int], forbidden: Box) -> list[Box]:
-    """``box`` minus the tuples whose values at ``positions`` lie in ``forbidden``, as
-    disjoint boxes: one per position, for the values outside it."""
-    if any(not box[p] & objects for p, objects in zip(positions, forbidden, strict=True)):
-        return [box]
-    pieces = []
-    current = list(box)
-    for p, objects in zip(positions, forbidden, strict=True):
-        outside = current[p] & ~objects
-        if outside:
-            pieces.append((*current[:p], outside, *current[p + 1 :]))
-        current[p] &= objects
-    return pieces
-
-
-def _cut(boxes: Iterable[Box], names: Sequence[str], tests: Sequence[Test]) -> list[Box]:
-    boxes = list(boxes)
-    for test in tests:
-        boxes = [piece for box in boxes for piece in test.cut(box, names)]
-    return boxes
-
-
-def match_boxes(
-    boxes: Iterable[Box], terms: Sequence[Term], allowed: Mapping[str, Bits]
-) -> list[Box]:
-    """The boxes of an atom pattern's matches, over its distinct variables in order of
-    first occurrence: a constant's set must hold it, a repeated variable takes the
-    intersection of its sets, and a variable in ``allowed`` is cut down to those objects."""
-    variables = list(dict.fromkeys(t for t in terms if isinstance(t, str)))
-    at = [[i for i, t in enumerate(terms) if t == v] for v in variables]
-    constants = [(i, t) for i, t in enumerate(terms) if isinstance(t, int)]
-    cuts = [allowed.get(v) for v in variables]
-    out = []
-    for box in boxes:
-        if any(not box[i] >> c & 1 for i, c in constants):
-            continue
-        dims = []
-        for positions, cut in zip(at, cuts, strict=True):
-            objects = box[positions[0]]
-            for p in positions[1:]:
-                objects &= box[p]
-            if cut is not None:
-                objects &= cut
-            if not objects:
-                break
-            dims.append(objects)
-        else:
-            out.append(tuple(dims))
-    return out
-
-
-def _place(boxes: Iterable[Box], names: Sequence[str], template: Sequence[Term]) -> list[Box]:
-    """Boxes over ``template``: a variable's set, a constant's singleton; a variable that
-    occurs twice takes one value at a time (the diagonal is no product)."""
-    where = [names.index(t) if isinstance(t, str) else None for t in template]
-    repeated = [
-        [k for k, t in enumerate(template) if t == v]
-        for v in dict.fromkeys(t for t in template if isinstance(t, str))
-        if template.count(v) > 1
-    ]
-    out = []
-    for box in boxes:
-        placed = [box[w] if w is not None else 1 << t for w, t in zip(where, template, strict=True)]
-        pending = [placed]
-        for positions in repeated:
-            pending = [
-                [1 << c if k in positions else objects for k, objects in enumerate(p)]
-                for p in pending
-                for c in members(p[positions[0]])
-            ]
-        out += map(tuple, pending)
-    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,10 +54,10 @@ class _Select:
         if not new:
             return []
         names = list(dict.fromkeys(t for t in self.pattern if isinstance(t, str)))
-        boxes = _cut(match_boxes(new.boxes(), self.pattern, dict(self.guards)), names, self.tests)
+        boxes = cut(match(new.boxes(), self.pattern, dict(self.guards)), names, self.tests)
         if list(self.template) == names:
             return boxes
-        return _place(boxes, names, self.template)
+        return place(boxes, names, self.template)
 
 
 @dataclass(frozen=True, slots=True)
@@ -211,70 +77,16 @@ class _Join:
         return (self.left, self.right)
 
     def run(self, relations: Relations, delta: Mapping[str, Factorised]) -> list[Box]:
+        """What the new left atoms make with all right ones, and all left with new right."""
         out: list[Box] = []
+        left, right = relations.get(self.left), relations.get(self.right)
         new_left, new_right = delta.get(self.left), delta.get(self.right)
-        if new_left:
-            right = relations.get(self.right)
-            if right:
-                out += self._combine(new_left.boxes(), right.boxes())
-        if new_right:
-            left = relations.get(self.left)
-            if left:
-                out += self._combine(left.boxes(), new_right.boxes())
+        for a, b in ((new_left, right), (left, new_right)):
+            if a and b:
+                out += join(
+                    a.boxes(), self.left_vars, b.boxes(), self.right_vars, self.keep, self.tests
+                )
         return out
-
-    def _combine(self, left: Sequence[Box], right: Sequence[Box]) -> list[Box]:
-        """Pairs of boxes whose sets of each shared variable intersect, over ``keep``."""
-        shared = [v for v in self.left_vars if v in self.right_vars]
-        left_cols = [self.left_vars.index(v) for v in shared]
-        left_cols += [self.left_vars.index(v) for v in self.keep if v in self.left_vars]
-        left_cols = list(dict.fromkeys(left_cols))
-        right_cols = [self.right_vars.index(v) for v in shared]
-        right_cols += [self.right_vars.index(v) for v in self.keep if v not in self.left_vars]
-        # Project first: boxes that differ only in dropped variables pair up once.
-        left = list(dict.fromkeys(tuple(box[c] for c in left_cols) for box in left))
-        right = list(dict.fromkeys(tuple(box[c] for c in right_cols) for box in right))
-        width = len(shared)
-        out = []
-        for a, b in _pairs(left, right, width):
-            common = tuple(x & y for x, y in zip(a[:width], b[:width], strict=True))
-            if all(common):
-                out.append((*common, *a[width:], *b[width:]))
-        names = [*shared, *(self.left_vars[c] for c in left_cols[width:])]
-        names += [self.right_vars[c] for c in right_cols[width:]]
-        boxes = _cut(out, names, self.tests)
-        if names == list(self.keep):
-            return boxes
-        order = [names.index(v) for v in self.keep]
-        return [tuple(box[i] for i in order) for box in boxes]
-
-
-def _pairs(left: Sequence[Box], right: Sequence[Box], width: int) -> Iterable[tuple[Box, Box]]:
-    """Candidate pairs of boxes: all of them, or, for large sides joined on a variable,
-    the pairs whose first shared sets could intersect (looked up by value for the boxes
-    whose set there is a single object)."""
-    if width == 0 or len(left) * len(right) <= _PAIRS_BY_INDEX:
-        return ((a, b) for a in left for b in right)
-    probes, indexed, swapped = (
-        (left, right, False) if len(left) <= len(right) else (right, left, True)
-    )
-    single: dict[int, list[Box]] = {}
-    wide: list[Box] = []
-    for box in indexed:
-        if box[0].bit_count() == 1:
-            single.setdefault(box[0].bit_length() - 1, []).append(box)
-        else:
-            wide.append(box)
-    pairs = []
-    for probe in probes:
-        objects = probe[0]
-        if objects.bit_count() <= len(single):
-            found = [b for c in members(objects) for b in single.get(c, ())]
-        else:
-            found = [b for c, bs in single.items() if objects >> c & 1 for b in bs]
-        found += [b for b in wide if objects & b[0]]
-        pairs += [(b, probe) if swapped else (probe, b) for b in found]
-    return pairs
 
 
 Step = _Select | _Join
@@ -284,12 +96,12 @@ def _tests(body: Body, initial: Relations, index: ObjectIndex) -> list[Test]:
     """The static tests of a body: inequalities and atoms absent from the start."""
     tests: list[Test] = []
     for left, right in body.distinct:
-        tests.append(_Distinct(*_terms((left, right), index)))
+        tests.append(Distinct(*_terms((left, right), index)))
     for pattern in body.absent:
         atoms = initial.get(pattern.predicate)
         terms = _terms(pattern.terms, index)
-        forbidden = match_boxes(atoms.boxes(), terms, {}) if atoms else []
-        tests.append(_Absent(pattern.variables(), tuple(forbidden)))
+        forbidden = match(atoms.boxes(), terms, {}) if atoms else []
+        tests.append(Absent(pattern.variables(), tuple(forbidden)))
     return tests
 
 

@@ -26,8 +26,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
+from services.pddl.boxes import Term, match
 from services.pddl.factorised import Box, Factorised
-from services.pddl.fixpoint import Term, match_boxes
 from services.pddl.model import is_variable
 from services.pddl.objectsets import Bits, ObjectIndex, members
 from services.pddl.relations import Relations
@@ -80,7 +80,7 @@ class ActionInstances:
             for pattern in patterns:
                 terms = tuple(t if is_variable(t) else index.id(t) for t in pattern.terms)
                 relation = relations.get(pattern.predicate)
-                boxes = tuple(match_boxes(relation.boxes(), terms, {})) if relation else ()
+                boxes = tuple(match(relation.boxes(), terms, {})) if relation else ()
                 if pattern.variables():
                     constraints.append(_Constraint(kind, pattern.variables(), terms, boxes))
                 elif bool(boxes) != (kind is _Kind.REACHED):

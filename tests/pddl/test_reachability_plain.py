@@ -112,7 +112,6 @@ KNOTS_TRIANGLE = """(define (problem triangle) (:domain knots)
     [
         (Fact("mark", ("c",)), True),  # the cycle a-b-c
         (Fact("seen", ("a", "b")), True),
-        (Fact("seen", ("b", "c")), False),  # blocked, a static negative atom
         (Fact("paint", ("c", "red")), True),  # through the existential ?y
         (Fact("pair", ("a", "a")), True),  # a repeated variable in and out
         (Fact("pair", ("a", "nobody")), False),
@@ -123,3 +122,4 @@ def test_knots_by_hand(knots, fact, reachable):
     reach = relaxed_reachability(parse_problem(KNOTS_TRIANGLE, knots))
     assert reach.holds(fact) == reachable
     assert reach.instance_count("start", []) == 1
+    assert "c" not in reach.candidates("step", 1, [frozenset({"b"}), None])  # blocked

@@ -1,8 +1,8 @@
 ; Shapes of relaxed rules that the other domains lack, for the reachability property
 ; tests: repeated variables in a body atom and in an effect, a cyclic precondition
-; network, inequalities between variables, a static negative atom over two variables, an
-; existential variable that is no parameter, a variable in no atom, a constant in an
-; atom, and a nullary predicate.
+; network, a join of a dynamic predicate with itself, inequalities between variables, a
+; static negative atom over two variables, an existential variable that is no parameter,
+; a variable in no atom, a constant in an atom, and a nullary predicate.
 (define (domain knots)
   (:requirements :typing :negative-preconditions :equality :existential-preconditions)
   (:types node colour - object)
@@ -25,6 +25,10 @@
     :parameters (?x ?y ?z - node)
     :precondition (and (edge ?x ?y) (edge ?y ?z) (edge ?z ?x) (not (= ?x ?y)))
     :effect (mark ?z))
+  (:action hop
+    :parameters (?x ?y ?z - node)
+    :precondition (and (edge ?x ?y) (edge ?y ?z))
+    :effect (seen ?x ?z))
   (:action step
     :parameters (?x ?y - node)
     :precondition (and (mark ?x) (edge ?x ?y) (not (blocked ?x ?y)) (not (= ?x ?y)))
