@@ -35,6 +35,10 @@ any or back)
     target (so optimal <= greedy per goal). ``tree_steps(menu.partitioner, mask, greedy)
     -> TreeSteps(mean, depths)`` is the decision-tree view over one argument's
     candidates: the greedy tree, or the one tree minimising the mean over all targets.
+    ``tree_goal_steps(menu, target, greedy=False) -> StepCount`` counts a target goal in
+    those trees (one per argument); compare greedy_steps with it for the expected-steps
+    gap (the optimal tree is the best any target-blind menu can do on average), and with
+    optimal_steps for the gap to an oracle that knows the target.
 
 Building blocks
     ``references`` (atoms, ``Reference``, denotation, formulas), ``world`` (the state
@@ -66,6 +70,7 @@ from services.goals.optimal import (
     TreeSteps,
     greedy_steps,
     optimal_steps,
+    tree_goal_steps,
     tree_steps,
 )
 from services.goals.reachability import Reachability, TypedReachability
@@ -101,5 +106,6 @@ __all__ = [
     "compile_goal",
     "greedy_steps",
     "optimal_steps",
+    "tree_goal_steps",
     "tree_steps",
 ]

@@ -37,8 +37,9 @@ Whole goals
 from __future__ import annotations
 
 from collections.abc import Collection, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -204,6 +205,7 @@ class TreeSteps:
 
     mean: float
     depths: Mapping[str, int]
+    leaves: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 def mean_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> float:
@@ -261,12 +263,76 @@ def tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> Tree
 
     mean = cost(candidates, candidates) / total
     depths: dict[str, int] = {}
+    leaves: dict[str, tuple[str, ...]] = {}
     stack = [(candidates, candidates, 0)]
     while stack:
         node, routed, depth = stack.pop()
         option = memo[(np.packbits(node).tobytes(), np.packbits(routed).tobytes())][1]
         if option is None:
-            depths.update((name, depth) for name in world.wrap(routed).names())
+            leaf = world.wrap(node).names()
+            for name in world.wrap(routed).names():
+                depths[name] = depth
+                leaves[name] = leaf
             continue
         stack.extend((part, here, depth + 1) for part, here in routes(node, routed, option))
-    return TreeSteps(mean, dict(sorted(depths.items())))
+    return TreeSteps(mean, dict(sorted(depths.items())), dict(sorted(leaves.items())))
+
+
+_TREES: WeakKeyDictionary[Partitioner, dict[tuple[bytes, bool], TreeSteps]] = (
+    WeakKeyDictionary())
+
+
+def cached_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> TreeSteps:
+    """:func:`tree_steps`, remembered per partitioner (one world) and candidate set."""
+    trees = _TREES.setdefault(partitioner, {})
+    key = (np.packbits(candidates).tobytes(), greedy)
+    if key not in trees:
+        trees[key] = tree_steps(partitioner, candidates, greedy)
+    return trees[key]
+
+
+def tree_goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool = False) -> StepCount:
+    """Steps to a target goal in one menu tree per argument: the tree that minimises the
+    mean steps over all of that argument's candidates (``greedy=False``), or the greedy
+    tree. This is the fair yardstick for a menu that cannot know the target: averaged
+    over every target, the optimal tree's count is never above the greedy one, while a
+    single target may sit deeper in it.
+
+    Per parameter (in menu order, as :func:`optimal_steps`): settled ones cost nothing;
+    ``None`` (any object) costs the one ``any`` step; otherwise the shallowest accepted
+    object's depth, and the later parameters' candidates follow from its leaf set.
+    """
+    domain = menu.problem.domain
+    if target.action not in domain.actions:
+        return StepCount(None, reason=f"unknown action {target.action!r}")
+    if target.action not in menu.actions():
+        return StepCount(None, reason=f"action {target.action!r} has no reachable instance")
+    action = domain.actions[target.action]
+    mentioned = effect_parameters(action)
+    world = menu.world
+    chosen: list[frozenset[str] | None] = [None] * len(action.params)
+    total = 1
+    per_parameter: list[tuple[str, int]] = []
+    for index, param in enumerate(action.params):
+        name = param.name.lstrip("?")
+        wanted = target.arguments.get(name)
+        candidates = world.objects(menu.reach.candidates(target.action, index, chosen))
+        if param.name not in mentioned:
+            if wanted is not None and not (candidates & world.objects(wanted)):
+                return StepCount(None, tuple(per_parameter), f"no accepted {name} is reachable")
+            per_parameter.append((name, 0))
+            continue
+        terminal = len(candidates) <= 1 or not menu.partitioner.options(candidates.mask)
+        if wanted is None:
+            steps, leaf = (0 if terminal else 1), candidates.names()
+        else:
+            tree = cached_tree_steps(menu.partitioner, candidates.mask, greedy)
+            reachable = sorted((tree.depths[o], o) for o in wanted if o in tree.depths)
+            if not reachable:
+                return StepCount(None, tuple(per_parameter), f"no accepted {name} is reachable")
+            steps, best = reachable[0]
+            leaf = tree.leaves[best]
+        total += steps
+        per_parameter.append((name, steps))
+        chosen[index] = frozenset(leaf)
+    return StepCount(total, tuple(per_parameter))

@@ -15,6 +15,7 @@ from services.goals.optimal import (
     greedy_steps,
     mean_tree_steps,
     optimal_steps,
+    tree_goal_steps,
     tree_steps,
 )
 
@@ -88,3 +89,14 @@ def test_tree_depths_per_target(session: GoalMenu) -> None:
     tree = tree_steps(session.partitioner, things, greedy=True)
     assert tree.depths == {"bottle1": 2, "cup1": 2, "cup2": 2, "cup3": 2, "rose": 1}
     assert tree.mean == pytest.approx(sum(tree.depths.values()) / 5)
+
+
+def test_tree_goal_steps_follow_one_tree_for_all_targets(session: GoalMenu) -> None:
+    # The mean-optimal tree over grasp's things is the greedy one here (mean 1.8), so
+    # bottle1 costs 2 refinements in it, while the per-target optimum needs only 1.
+    target = grasp(["bottle1"])
+    assert tree_goal_steps(session, target).steps == 3
+    assert tree_goal_steps(session, target, greedy=True).steps == 3
+    assert optimal_steps(session, target).steps == 2
+    assert tree_goal_steps(session, grasp(None)).steps == 2  # action, any
+    assert tree_goal_steps(session, grasp(["table"])).steps is None
