@@ -1,19 +1,24 @@
 """The classic baseline: Fast Downward grounds the whole task before anything else.
 
 :func:`explore_in_child` runs :mod:`services.bench.fd_explore_child` in a fresh Python
-process with a wall-clock cap (the parent kills it) and an address-space cap (the child
-sets ``RLIMIT_AS`` on itself before importing the translator), so the baseline can neither
+process under a time cap and an address-space cap (the child sets ``RLIMIT_CPU`` and
+``RLIMIT_AS`` on itself before importing the translator), so the baseline can neither
 hang the benchmark nor exhaust the machine.
 
+The time cap counts the child's CPU seconds, so whether a size is over the cap does not
+depend on what else the machine runs; a starved child is still stopped after
+:data:`WALL_FACTOR` times the cap of wall-clock time (then ``cap`` is ``wall``).
+
 Outcome rule: ``ok`` if the child printed its figures; ``over_cap`` (with ``cap`` naming
-``time`` or ``memory``) if it ran out of either. Any other failure of the child is a
-:class:`BenchError` quoting its exit code and the tail of its stderr.
+``time``, ``wall`` or ``memory``) if it ran out of one. Any other failure of the child is
+a :class:`BenchError` quoting its exit code and the tail of its stderr.
 """
 
 from __future__ import annotations
 
 import enum
 import json
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -24,6 +29,8 @@ from services.bench.fd_explore_child import EXIT_OVER_MEMORY
 
 DEFAULT_TIME_CAP_S = 120.0
 DEFAULT_MEMORY_CAP_MB = 8192
+WALL_FACTOR = 3.0
+_CPU_SIGNALS = (-signal.SIGXCPU, -signal.SIGKILL)
 
 
 class FdExploreStatus(enum.StrEnum):
@@ -38,6 +45,7 @@ class FdExploreResult:
     status: FdExploreStatus
     cap: str | None = None
     explore_s: float | None = None
+    explore_cpu_s: float | None = None
     parse_s: float | None = None
     ground_actions: int | None = None
     reachable_atoms: int | None = None
@@ -49,22 +57,23 @@ def explore_in_child(
     time_cap_s: float = DEFAULT_TIME_CAP_S,
     memory_cap_mb: int = DEFAULT_MEMORY_CAP_MB,
 ) -> FdExploreResult:
-    """Explore the FD-ready task ``domain``/``problem`` in a capped child process."""
+    """Explore the FD-ready task ``domain``/``problem`` in a capped child process;
+    ``time_cap_s`` is in CPU seconds (see the module docstring)."""
     command = [
-        sys.executable,
-        "-m",
-        "services.bench.fd_explore_child",
-        str(domain),
-        str(problem),
-        "--memory-cap-mb",
-        str(memory_cap_mb),
-    ]
+        sys.executable, "-m", "services.bench.fd_explore_child",
+        str(domain), str(problem),
+        "--memory-cap-mb", str(memory_cap_mb), "--cpu-cap-s", str(time_cap_s),
+    ]  # fmt: skip
     try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=time_cap_s)
+        done = subprocess.run(
+            command, capture_output=True, text=True, timeout=WALL_FACTOR * time_cap_s
+        )
     except subprocess.TimeoutExpired:
-        return FdExploreResult(FdExploreStatus.OVER_CAP, cap="time")
+        return FdExploreResult(FdExploreStatus.OVER_CAP, cap="wall")
     if done.returncode == EXIT_OVER_MEMORY:
         return FdExploreResult(FdExploreStatus.OVER_CAP, cap="memory")
+    if done.returncode in _CPU_SIGNALS:
+        return FdExploreResult(FdExploreStatus.OVER_CAP, cap="time")
     if done.returncode != 0:
         tail = done.stderr.strip().splitlines()[-5:]
         # Allocation failures outside Python's reach (C code under RLIMIT_AS) abort the

@@ -1,12 +1,16 @@
-"""Child process: Fast Downward's translator exploration of one task, under a memory cap.
+"""Child process: Fast Downward's translator exploration of one task, under caps.
 
-``python -m services.bench.fd_explore_child DOMAIN PROBLEM --memory-cap-mb N`` parses and
-normalizes the task with ``fast_downward.translate``, then times
-``instantiate.explore`` (the full delete-relaxation grounding: reachable atoms and ground
-actions). It prints one JSON object on stdout and exits
+``python -m services.bench.fd_explore_child DOMAIN PROBLEM --memory-cap-mb N
+--cpu-cap-s S`` parses and normalizes the task with ``fast_downward.translate``, then
+times ``instantiate.explore`` (the full delete-relaxation grounding: reachable atoms and
+ground actions), in wall-clock and in CPU seconds. It prints one JSON object on stdout
+and exits
 
-* 0 with ``{"explore_s", "parse_s", "ground_actions", "reachable_atoms"}``;
-* 3 with ``{"over_cap": "memory"}`` if the address-space cap (``RLIMIT_AS``) was hit.
+* 0 with ``{"explore_s", "explore_cpu_s", "parse_s", "ground_actions",
+  "reachable_atoms"}``;
+* 3 with ``{"over_cap": "memory"}`` if the address-space cap (``RLIMIT_AS``) was hit;
+* killed by ``SIGXCPU`` (or ``SIGKILL`` 5 s later) when it used up the CPU-time cap
+  (``RLIMIT_CPU``): a CPU cap does not depend on what else the machine runs.
 
 The translator's own progress output goes to stderr, so stdout holds only the result.
 """
@@ -16,6 +20,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import resource
 import sys
@@ -23,14 +28,17 @@ import time
 from collections.abc import Sequence
 
 EXIT_OVER_MEMORY = 3
+_CPU_GRACE_S = 5
 # Memory held back while exploring and released on MemoryError, so reporting the
 # failure does not itself fail for want of memory.
 _RESERVE_BYTES = 8 * 1024 * 1024
 
 
-def _cap_memory(memory_cap_mb: int) -> None:
+def _cap(memory_cap_mb: int, cpu_cap_s: float) -> None:
     limit = memory_cap_mb * 1024 * 1024
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    seconds = max(1, math.ceil(cpu_cap_s))
+    resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + _CPU_GRACE_S))
 
 
 def explore(domain_path: str, problem_path: str) -> dict[str, float | int]:
@@ -41,12 +49,13 @@ def explore(domain_path: str, problem_path: str) -> dict[str, float | int]:
     started = time.perf_counter()
     task = pddl_parser.open(domain_filename=domain_path, problem_filename=problem_path)
     normalize.normalize(task)
-    parsed = time.perf_counter()
+    parsed, parsed_cpu = time.perf_counter(), time.process_time()
     _reachable, atoms, actions, _goals, _axioms, _params = instantiate.explore(task)
-    explored = time.perf_counter()
+    explored, explored_cpu = time.perf_counter(), time.process_time()
     return {
         "parse_s": parsed - started,
         "explore_s": explored - parsed,
+        "explore_cpu_s": explored_cpu - parsed_cpu,
         "ground_actions": len(actions),
         "reachable_atoms": len(atoms),
     }
@@ -57,8 +66,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("domain")
     parser.add_argument("problem")
     parser.add_argument("--memory-cap-mb", type=int, required=True)
+    parser.add_argument("--cpu-cap-s", type=float, required=True)
     args = parser.parse_args(argv)
-    _cap_memory(args.memory_cap_mb)
+    _cap(args.memory_cap_mb, args.cpu_cap_s)
     reserve = bytearray(_RESERVE_BYTES)
     try:
         with contextlib.redirect_stdout(sys.stderr):

@@ -11,7 +11,9 @@ The FD task needs a goal; it is ``(arm-empty omnirob)``, true initially. The goa
 not change what the exploration grounds (every relaxed-reachable atom and action is
 instantiated whatever the goal), only whether it reports the goal reachable.
 
-One row per size, keys in the order of :data:`FIELDS`; seconds are wall clock.
+One row per size, keys in the order of :data:`FIELDS`. ``*_s`` are wall-clock seconds,
+``*_cpu_s`` CPU seconds of the measuring process. Fast Downward's time cap counts CPU
+seconds (``fd_explore_cap`` says ``time``, ``wall`` or ``memory`` when a cap stopped it).
 """
 
 from __future__ import annotations
@@ -38,12 +40,15 @@ from services.scenarios import household
 FIELDS = (
     "objects",
     "reachability_s",
+    "reachability_cpu_s",
     "root_menu_s",
+    "root_menu_cpu_s",
     "refine_p50_s",
     "refine_p95_s",
     "refinements",
     "peak_rss_mb",
     "fd_explore_s",
+    "fd_explore_cpu_s",
     "fd_explore_status",
     "fd_explore_cap",
     "fd_ground_actions",
@@ -106,6 +111,7 @@ def run(
         )
         fd = explore_with_fd(objects, seed, time_cap_s, memory_cap_mb)
         row["fd_explore_s"] = fd.explore_s
+        row["fd_explore_cpu_s"] = fd.explore_cpu_s
         row["fd_explore_status"] = str(fd.status)
         row["fd_explore_cap"] = fd.cap
         row["fd_ground_actions"] = fd.ground_actions

@@ -4,7 +4,9 @@
 object with the figures below and nothing else on stdout. It runs in its own process so
 ``peak_rss_mb`` (the process's maximum resident set, ``ru_maxrss``) belongs to this size.
 
-What is timed (wall clock, ``time.perf_counter``)
+What is timed (wall clock, ``time.perf_counter``; the two totals also in CPU seconds of
+this process, ``reachability_cpu_s`` and ``root_menu_cpu_s``, which do not grow when
+other work shares the machine)
     ``reachability_s``  lifted relaxed reachability of the initial state
                         (``services.pddl.reachability.relaxed_reachability``).
     ``root_menu_s``     building the session and its root (action) menu, plus, as in the
@@ -57,11 +59,12 @@ def measure(objects: int, seed: int, walks: int) -> dict[str, object]:
     """The figures of the module docstring for one world."""
     problem, vocabulary = load_household(objects, seed)
 
-    started = time.perf_counter()
+    started, started_cpu = time.perf_counter(), time.process_time()
     reach = relaxed_reachability(problem)
     reachability_s = time.perf_counter() - started
+    reachability_cpu_s = time.process_time() - started_cpu
 
-    started = time.perf_counter()
+    started, started_cpu = time.perf_counter(), time.process_time()
     session = GoalMenu(problem, vocabulary=vocabulary, reachability=reach)
     actions = [e.label for e in session.menu.entries if e.kind is EntryKind.ACTION]
     for action in actions:
@@ -69,6 +72,7 @@ def measure(objects: int, seed: int, walks: int) -> dict[str, object]:
         session.menu  # noqa: B018 - the first argument menu is part of the root menu
         session.back()
     root_menu_s = time.perf_counter() - started
+    root_menu_cpu_s = time.process_time() - started_cpu
 
     rng = random.Random(seed)
     refine_s: list[float] = []
@@ -83,7 +87,9 @@ def measure(objects: int, seed: int, walks: int) -> dict[str, object]:
     return {
         "objects": objects,
         "reachability_s": reachability_s,
+        "reachability_cpu_s": reachability_cpu_s,
         "root_menu_s": root_menu_s,
+        "root_menu_cpu_s": root_menu_cpu_s,
         "refine_s": refine_s,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }

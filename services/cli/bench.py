@@ -69,7 +69,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=_positive(float),
         default=DEFAULT_TIME_CAP_S,
         metavar="S",
-        help=f"wall-clock cap of Fast Downward's exploration (default: {DEFAULT_TIME_CAP_S:g})",
+        help="CPU-time cap of Fast Downward's exploration, in seconds "
+        f"(default: {DEFAULT_TIME_CAP_S:g})",
     )
     goals.add_argument(
         "--fd-memory-cap-mb",

@@ -48,11 +48,12 @@ def test_exploration_counts_the_reachable_ground_actions(task):
     assert result.status is FdExploreStatus.OK and result.cap is None
     assert result.ground_actions == 3
     assert result.explore_s is not None and result.explore_s >= 0
+    assert result.explore_cpu_s is not None and result.explore_cpu_s >= 0
 
 
-def test_time_cap_stops_the_child(task):
+def test_a_starved_child_is_stopped_by_the_wall_clock(task):
     result = explore_in_child(*task, time_cap_s=0.01)
-    assert (result.status, result.cap) == (FdExploreStatus.OVER_CAP, "time")
+    assert (result.status, result.cap) == (FdExploreStatus.OVER_CAP, "wall")
 
 
 # Every 4-tuple of 40 objects is a ground action: 2.56 million of them, far beyond 150 MB.
@@ -65,7 +66,8 @@ WIDE_DOMAIN = """
 """
 
 
-def test_memory_cap_stops_the_child(tmp_path):
+@pytest.fixture
+def wide_task(tmp_path):
     domain, problem = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
     domain.write_text(WIDE_DOMAIN)
     things = [f"o{i}" for i in range(40)]
@@ -73,7 +75,16 @@ def test_memory_cap_stops_the_child(tmp_path):
         f"(define (problem wide-40) (:domain wide) (:objects {' '.join(things)})"
         f" (:init {' '.join(f'(thing {t})' for t in things)}) (:goal (seen o0 o0 o0 o0)))"
     )
-    result = explore_in_child(domain, problem, memory_cap_mb=150)
+    return domain, problem
+
+
+def test_cpu_time_cap_stops_the_child(wide_task):
+    result = explore_in_child(*wide_task, time_cap_s=1, memory_cap_mb=4096)
+    assert (result.status, result.cap) == (FdExploreStatus.OVER_CAP, "time")
+
+
+def test_memory_cap_stops_the_child(wide_task):
+    result = explore_in_child(*wide_task, memory_cap_mb=150)
     assert (result.status, result.cap) == (FdExploreStatus.OVER_CAP, "memory")
 
 

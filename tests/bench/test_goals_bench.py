@@ -18,9 +18,11 @@ def test_rows_have_every_field_from_real_measurements():
     for row in rows:
         assert tuple(row) == goals_bench.FIELDS
         assert row["reachability_s"] > 0 and row["root_menu_s"] > 0
+        assert row["reachability_cpu_s"] > 0 and row["root_menu_cpu_s"] > 0
         assert row["peak_rss_mb"] > 1
         assert row["fd_explore_status"] == "ok" and row["fd_explore_cap"] is None
-        assert row["fd_explore_s"] > 0 and row["fd_ground_actions"] > 0
+        assert row["fd_explore_s"] > 0 and row["fd_explore_cpu_s"] > 0
+        assert row["fd_ground_actions"] > 0
         if row["refinements"]:
             assert 0 < row["refine_p50_s"] <= row["refine_p95_s"]
     assert rows[1]["fd_ground_actions"] > rows[0]["fd_ground_actions"]
@@ -28,9 +30,12 @@ def test_rows_have_every_field_from_real_measurements():
 
 @pytest.mark.integration
 def test_a_capped_baseline_is_reported_not_raised():
-    (row,) = goals_bench.run([12], seed=0, walks=1, time_cap_s=0.05)
-    assert (row["fd_explore_status"], row["fd_explore_cap"]) == ("over_cap", "time")
+    # 40 objects take Fast Downward several CPU seconds; a heavily loaded machine may hit
+    # the wall-clock stop (3x the cap) first.
+    (row,) = goals_bench.run([40], seed=0, walks=1, time_cap_s=1)
+    assert row["fd_explore_status"] == "over_cap" and row["fd_explore_cap"] in ("time", "wall")
     assert row["fd_explore_s"] is None and row["fd_ground_actions"] is None
+    assert row["fd_explore_cpu_s"] is None
 
 
 @pytest.mark.integration
