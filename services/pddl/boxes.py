@@ -22,10 +22,17 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from services.pddl.factorised import Box
-from services.pddl.objectsets import Bits, members
+from services.pddl.model import is_variable
+from services.pddl.objectsets import Bits, ObjectIndex, members
 
 Term = str | int
 """A variable name, or the id of an object."""
+
+
+def terms_of(terms: Iterable[str], index: ObjectIndex) -> tuple[Term, ...]:
+    """PDDL terms with each object name replaced by its id."""
+    return tuple(t if is_variable(t) else index.id(t) for t in terms)
+
 
 _PAIRS_BY_INDEX = 1024
 """Above this many box pairs, a join looks up the boxes of one side by a shared value."""

@@ -21,12 +21,11 @@ nothing.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence, Set
+from collections.abc import Callable, Mapping, Sequence, Set
 from dataclasses import dataclass
 
-from services.pddl.boxes import Absent, Distinct, Term, Test, cut, join, match, place
+from services.pddl.boxes import Absent, Distinct, Term, Test, cut, join, match, place, terms_of
 from services.pddl.factorised import Box, Factorised
-from services.pddl.model import is_variable
 from services.pddl.objectsets import Bits, ObjectIndex
 from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, Pattern, Rule
@@ -96,17 +95,13 @@ def _tests(body: Body, initial: Relations, index: ObjectIndex) -> list[Test]:
     """The static tests of a body: inequalities and atoms absent from the start."""
     tests: list[Test] = []
     for left, right in body.distinct:
-        tests.append(Distinct(*_terms((left, right), index)))
+        tests.append(Distinct(*terms_of((left, right), index)))
     for pattern in body.absent:
         atoms = initial.get(pattern.predicate)
-        terms = _terms(pattern.terms, index)
+        terms = terms_of(pattern.terms, index)
         forbidden = match(atoms.boxes(), terms, {}) if atoms else []
         tests.append(Absent(pattern.variables(), tuple(forbidden)))
     return tests
-
-
-def _terms(terms: Iterable[str], index: ObjectIndex) -> tuple[Term, ...]:
-    return tuple(t if is_variable(t) else index.id(t) for t in terms)
 
 
 def split(rule, name, domains, initial, index, domain_relation, typed, selects) -> list[Step]:
@@ -166,7 +161,7 @@ def split(rule, name, domains, initial, index, domain_relation, typed, selects) 
         if not guards and not ready and keep == pattern.terms:
             relations.append((pattern.predicate, keep))
             continue
-        terms = _terms(pattern.terms, index)
+        terms = terms_of(pattern.terms, index)
         shape = (pattern.predicate, _shape(terms, guards, keep))
         output = None if ready else selects.get(shape)
         if output is None:
@@ -188,7 +183,7 @@ def split(rule, name, domains, initial, index, domain_relation, typed, selects) 
         relations = [r for k, r in enumerate(relations) if k not in (i, j)]
         relations.append((output, keep))
     ((last, last_vars),) = relations
-    head = _terms(rule.head.terms, index)
+    head = terms_of(rule.head.terms, index)
     steps.append(_Select(rule.head.predicate, last, last_vars, (), head, ()))
     return steps
 

@@ -26,9 +26,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
-from services.pddl.boxes import Term, match
+from services.pddl.boxes import Term, match, terms_of
 from services.pddl.factorised import Box, Factorised
-from services.pddl.model import is_variable
 from services.pddl.objectsets import Bits, ObjectIndex, members
 from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, Pattern
@@ -68,7 +67,7 @@ class ActionInstances:
         index: ObjectIndex,
     ) -> None:
         self._params = params
-        self._placement = {p: t if is_variable(t) else index.id(t) for p, t in placement.items()}
+        self._placement = dict(zip(placement, terms_of(placement.values(), index), strict=True))
         self._satisfiable = body.satisfiable
         self._type_domains = dict(type_domains)
         self._ground_holds = True
@@ -78,7 +77,7 @@ class ActionInstances:
             (_Kind.ABSENT, body.absent, initial),
         ):
             for pattern in patterns:
-                terms = tuple(t if is_variable(t) else index.id(t) for t in pattern.terms)
+                terms = terms_of(pattern.terms, index)
                 relation = relations.get(pattern.predicate)
                 boxes = tuple(match(relation.boxes(), terms, {})) if relation else ()
                 if pattern.variables():
@@ -86,7 +85,7 @@ class ActionInstances:
                 elif bool(boxes) != (kind is _Kind.REACHED):
                     self._ground_holds = False
         for left, right in body.distinct:
-            terms = tuple(t if is_variable(t) else index.id(t) for t in (left, right))
+            terms = terms_of((left, right), index)
             variables = Pattern("=", (left, right)).variables()
             constraints.append(_Constraint(_Kind.DISTINCT, variables, terms, ()))
         self._constraints = tuple(constraints)

@@ -110,6 +110,7 @@ class Reachability:
         )
 
     def store_size(self) -> StoreSize:
+        """How big the stored relations are, as tuples and as boxes."""
         return StoreSize(self._reached.tuple_count(), self._reached.box_count())
 
     # --- action instances -----------------------------------------------------------

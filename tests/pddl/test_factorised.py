@@ -1,5 +1,6 @@
 """Factorised relations and object bitsets against plain Python sets of tuples."""
 
+import random
 from itertools import product
 
 from hypothesis import given
@@ -95,3 +96,14 @@ def test_a_product_is_one_box():
     stored = Factorised.from_boxes(2, [(flowers, vases), *rows])
     assert stored.boxes() == ((flowers, vases),)
     assert stored.count() == 2000 * 1500
+
+
+def test_union_and_difference_of_many_groups():
+    """Enough groups on both sides that overlapping groups are found by an id map."""
+    rng = random.Random(0)
+    a = {(x, rng.randrange(200)) for x in range(150) for _ in range(2)}
+    b = {(x, rng.randrange(200)) for x in range(75, 225) for _ in range(2)}
+    left, right = Factorised.from_tuples(2, a), Factorised.from_tuples(2, b)
+    assert len(left.boxes()) * len(right.boxes()) > 4096
+    assert left.union(right) == Factorised.from_tuples(2, a | b)
+    assert left.difference(right) == Factorised.from_tuples(2, a - b)
