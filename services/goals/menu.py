@@ -52,6 +52,14 @@ from services.goals.goal import (
     compile_goal,
     effect_parameters,
 )
+from services.goals.outcomes import (
+    ActionImpossible,
+    ChoiceImpossible,
+    ChoiceKept,
+    ChoiceNarrowed,
+    RebaseOutcome,
+    RebaseReport,
+)
 from services.goals.partitions import Partition, Partitioner
 from services.goals.reachability import Reachability, relaxed
 from services.goals.references import (
@@ -63,6 +71,22 @@ from services.goals.vocabulary import Vocabulary, words_of
 from services.goals.words import OTHER_LABEL, Describer
 from services.goals.world import Mask, ObjectSet, World
 from services.pddl.model import Problem, State
+
+__all__ = [  # the rebase outcomes are re-exported: they are part of a session's answers
+    "ActionImpossible",
+    "Argument",
+    "ChoiceImpossible",
+    "ChoiceKept",
+    "ChoiceNarrowed",
+    "Entry",
+    "EntryKind",
+    "Frame",
+    "GoalMenu",
+    "Menu",
+    "RebaseOutcome",
+    "RebaseReport",
+    "Settled",
+]
 
 BACK_LABEL = "back"
 ANY_LABEL = "any"
@@ -141,54 +165,6 @@ class Menu:
 
     def labels(self) -> tuple[str, ...]:
         return tuple(e.label for e in self.entries)
-
-
-# --- rebase outcomes ----------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class ChoiceKept:
-    parameter: str
-    objects: tuple[str, ...]
-
-
-@dataclass(frozen=True, slots=True)
-class ChoiceNarrowed:
-    """Some chosen objects are no longer candidates; the rest are kept."""
-
-    parameter: str
-    objects: tuple[str, ...]
-    lost: tuple[str, ...]
-
-
-@dataclass(frozen=True, slots=True)
-class ChoiceImpossible:
-    """None of the chosen objects is a candidate any more; the parameter starts afresh."""
-
-    parameter: str
-    lost: tuple[str, ...]
-
-
-@dataclass(frozen=True, slots=True)
-class ActionImpossible:
-    action: str
-
-
-RebaseOutcome = ChoiceKept | ChoiceNarrowed | ChoiceImpossible | ActionImpossible
-
-
-@dataclass(frozen=True, slots=True)
-class RebaseReport:
-    outcomes: tuple[RebaseOutcome, ...]
-
-    @property
-    def impossible(self) -> tuple[ChoiceImpossible | ActionImpossible, ...]:
-        return tuple(o for o in self.outcomes
-                     if isinstance(o, ChoiceImpossible | ActionImpossible))
-
-    @property
-    def ok(self) -> bool:
-        return not self.impossible
 
 
 # --- the session --------------------------------------------------------------------------

@@ -26,6 +26,13 @@ What "optimal" ranges over
     Both search breadth-first over candidate sets (the conjunctions reached), memoising
     sets already seen, so both are exact shortest paths.
 
+Two yardsticks
+    :func:`optimal_steps` is an oracle: its menus may specialise to the target, so no
+    menu that does not know the target can match it on every goal. The fair yardstick
+    for such a menu is the one menu tree per argument that minimises the mean steps over
+    all its candidates (:func:`tree_steps`, :func:`tree_goal_steps`): averaged over the
+    targets, greedy can only be above it, by how much measures the greedy choice.
+
 Whole goals
     Parameters are refined in the menu's order and each is optimised in turn given the
     sets chosen for the earlier ones; among equally short ways to settle a parameter the

@@ -146,6 +146,10 @@ class Reference:
     def denote(self, world: World) -> ObjectSet:
         return world.wrap(denote_mask(self, world))
 
+    def is_unique(self, world: World) -> bool:
+        """True iff the reference denotes exactly one object in ``world``."""
+        return int(np.count_nonzero(denote_mask(self, world))) == 1
+
     def formula(self) -> str:
         """The reference as a formula: ``cup(x) ∧ contains(x, water)``."""
         return format_reference(self, 0)

@@ -85,3 +85,9 @@ def test_refining_the_type_replaces_it(world: World) -> None:
     reference = Reference((TypeAtom("transportable"),
                            RelationAtom("contains", 0, (ObjectTerm("water"),))))
     assert reference.with_type("cup").formula() == "cup(x) ∧ contains(x, water)"
+
+
+def test_uniqueness(world: World) -> None:
+    assert Reference((TypeAtom("bottle"),)).is_unique(world)
+    assert not Reference((TypeAtom("cup"),)).is_unique(world)
+    assert not Reference((TypeAtom("teapot"),)).is_unique(world)
