@@ -1,9 +1,10 @@
 """Menus offer only what Fast Downward can plan, and never what it cannot.
 
 *Offered => plannable*: in each small generated world (and one rearranged by
-``disturbed_state``), every entry of every action's first
-argument menu, completed with ``any`` for the parameters after it, is a goal Fast Downward
-solves (and the plan really reaches it: checked by replaying the plan).
+``disturbed_state``), every entry of every action's first argument menu, completed with
+``any`` for the parameters after it, is a goal Fast Downward solves, and so is the goal at
+the bottom of a random walk through each action's menus. Each plan is replayed to check
+that it really reaches its goal.
 
 *Unplannable => not offered*: worlds are made to hold unreachable goals (things lost at
 ``nowhere``; no beer anywhere); no menu offers them, and Fast Downward confirms that such
@@ -30,6 +31,7 @@ from tests.properties.worlds import (
 )
 
 pytestmark = pytest.mark.integration
+REFINING = (EntryKind.REFINE, EntryKind.OTHER)
 
 
 def complete_with_any(menu):
@@ -59,7 +61,7 @@ def check_first_entries(problem) -> None:
             assert_plannable(problem, probe.goal(), f"{action} (settled without asking)")
             continue
         for entry in probe.menu.entries:
-            if entry.kind not in (EntryKind.REFINE, EntryKind.OTHER):
+            if entry.kind not in REFINING:
                 continue
             menu = session(problem)
             menu.choose(action)
@@ -70,6 +72,22 @@ def check_first_entries(problem) -> None:
 @pytest.mark.parametrize(("objects", "seed"), PLAN_WORLDS)
 def test_every_first_entry_leads_to_a_plannable_goal(objects, seed):
     check_first_entries(world(objects, seed))
+
+
+@pytest.mark.parametrize(("objects", "seed"), PLAN_WORLDS[-1:])
+def test_random_walks_to_the_bottom_end_in_plannable_goals(objects, seed):
+    """Entries deeper down: each action refined by random entries until it is complete."""
+    problem = world(objects, seed)
+    rng = random.Random(seed)
+    for action in session(problem).actions():
+        menu = session(problem)
+        menu.choose(action)
+        path = [action]
+        while not menu.is_complete:
+            entry = rng.choice([e for e in menu.menu.entries if e.kind in REFINING])
+            path.append(entry.formula)
+            menu.choose(entry.index)
+        assert_plannable(problem, menu.goal(), " / ".join(path))
 
 
 @pytest.mark.parametrize(("objects", "seed"), DISTURBED_PLAN_WORLDS)
