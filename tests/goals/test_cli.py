@@ -85,3 +85,22 @@ def test_missing_file_is_reported(capsys: pytest.CaptureFixture[str]) -> None:
     code = main(["menu", "--domain", "nope.pddl", "--problem", str(MINI_PROBLEM), "--json"])
     assert code == 1
     assert "cannot read nope.pddl" in capsys.readouterr().err
+
+
+GOLDEN = MINI_DOMAIN.parent / "golden"
+
+
+@pytest.mark.parametrize(
+    ("golden", "choices"),
+    [("drop-juice-bottle.jsonl", ["drop", "with juice", "bottle", "0"])],
+)
+def test_scripted_session_matches_golden(capsys: pytest.CaptureFixture[str], golden: str,
+                                         choices: list[str]) -> None:
+    """Golden JSON lines, checked by hand: drop's robot is filled in, the things split by
+    content (juice, water, other), the juice pair by type, the furniture by name; the goal
+    is drop's effects for bottle1 on the shelf. Regenerate with the same command line."""
+    code, records, _ = run_json(capsys, *choices)
+    assert code == 0
+    expected = [json.loads(line)
+                for line in (GOLDEN / golden).read_text(encoding="utf-8").splitlines()]
+    assert records == expected
