@@ -18,8 +18,10 @@ least two non-empty parts (``other`` counts) to be offered.
 
 Score
     ``weight * H`` where ``H = -Σ p_i log2 p_i`` over the parts (``other`` included) and
-    ``p_i = |part_i| / Σ_j |part_j|`` (sizes are summed, so overlapping entries count an
-    object once per entry). Weights come from the vocabulary (:class:`Weights`): the
+    ``p_i = |part_i| / |C|``. For a non-functional feature, whose entries may overlap,
+    the parts are the classes of candidates with the same *set* of values (so ``H``
+    measures what the feature tells apart, not how often objects are listed), and an
+    entry with the same objects as an earlier one is not shown. Weights come from the vocabulary (:class:`Weights`): the
     identity weight, the type weight, the symbol's relation weight, times ``nested`` for
     nested partitions. Partitions with more entries than ``max_entries`` are not offered,
     unless no partition fits, then the one with the fewest entries is (a long menu beats
@@ -177,11 +179,11 @@ class Partitioner:
         return options[0] if options else None
 
     def _make(self, kind: Kind, key: str, sizes: list[int], other: int, weight: float,
-              **how: object) -> Option | None:
+              classes: list[int] | None = None, **how: object) -> Option | None:
         parts = [n for n in sizes if n > 0]
         if len(parts) + (other > 0) < 2:
             return None
-        score = weight * entropy([*parts, other])
+        score = weight * entropy(classes if classes is not None else [*parts, other])
         return Option(kind, key, tuple(parts), other, score, **how)  # type: ignore[arg-type]
 
     def _identity_option(self, candidates: Mask, total: int) -> Option | None:
@@ -207,7 +209,13 @@ class Partitioner:
         sizes = [int(n) for n in counts if 0 < n < total]
         other = int(np.count_nonzero(candidates & ~index.holders))
         weight = self.vocabulary.weights.of_symbol(index.feature.symbol)
-        return self._make(Kind.RELATION, str(index.feature), sizes, other, weight,
+        classes = None
+        if not index.functional:
+            _, counts = np.unique(index.signatures(candidates), return_counts=True)
+            if counts.size < 2:
+                return None  # every candidate has the same values: nothing told apart
+            classes = [int(n) for n in counts]
+        return self._make(Kind.RELATION, str(index.feature), sizes, other, weight, classes,
                           feature=index.feature)
 
     def _nested_options(self, index: FeatureIndex, candidates: Mask,
@@ -282,12 +290,18 @@ class Partitioner:
                 assert option.feature is not None
                 index = self.world.features[option.feature]
                 counts = index.counts(candidates)
-                parts = [
-                    Part(RelationAtom(index.feature.symbol, index.feature.position,
-                                      tuple(ObjectTerm(a) for a in index.values[code])),
-                         index.having(code, candidates))
-                    for code in np.flatnonzero(counts)
-                ]
+                parts = []
+                seen: set[bytes] = set()
+                for code in np.flatnonzero(counts):
+                    mask = index.having(code, candidates)
+                    key = np.packbits(mask).tobytes()
+                    if key in seen:
+                        continue  # same objects as an earlier value: one entry is enough
+                    seen.add(key)
+                    parts.append(Part(
+                        RelationAtom(index.feature.symbol, index.feature.position,
+                                     tuple(ObjectTerm(a) for a in index.values[code])),
+                        mask))
                 others = (AbsentAtom(index.feature.symbol, index.feature.position),)
             case Kind.NESTED:
                 parts, others = self._nested_parts(option, candidates)

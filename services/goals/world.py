@@ -172,6 +172,21 @@ class FeatureIndex:
             self.__dict__["_value_objects"] = cached
         return cached
 
+    def signatures(self, candidates: Mask) -> np.ndarray:
+        """A hash of each candidate's set of values (0 for none), for telling apart the
+        objects a non-functional feature distinguishes. Equal sets hash equal; distinct
+        sets collide with probability about 2**-64 per pair (fixed weights: every run
+        gives the same hashes)."""
+        weights = self.__dict__.get("_weights")
+        if weights is None:
+            generator = np.random.default_rng(len(self.values))
+            weights = generator.integers(1, 2**63, size=len(self.values), dtype=np.uint64)
+            self.__dict__["_weights"] = weights
+        rows = candidates[self.subjects]
+        hashes = np.zeros(self.holders.shape, dtype=np.uint64)
+        np.add.at(hashes, self.subjects[rows], weights[self.codes[rows]])
+        return hashes[candidates]
+
     @cached_property
     def single_value(self) -> np.ndarray:
         """For functional features: code per object, -1 where the object has none."""

@@ -117,3 +117,20 @@ def test_nested_partition_groups_too_many_values(domain: Domain) -> None:
         "position(x, y) ∧ furniture(y) ∧ in(y, kitchen)": ("c1",),
         "position(x, y) ∧ furniture(y) ∧ in(y, pantry)": ("c2", "c3", "c4"),
     }
+
+
+def test_non_functional_features_score_what_they_tell_apart(world: World) -> None:
+    # The table holds cup1, cup2 and the rose; the shelf holds cup3 and bottle1. Read from
+    # the base's side, position lists five values but tells apart only two sets: one bit,
+    # like the room and the robot's place (at the table), which win the tie with fewer
+    # entries (then by name).
+    partitioner = Partitioner(world, PLAIN)
+    furniture = world.of_type("furniture").mask
+    scores = {o.key: round(o.score, 4) for o in partitioner.options(furniture)}
+    assert scores == {"at@1": 1.0, "in@0": 1.0, "position@1": 1.0}
+    assert [o.key for o in partitioner.options(furniture)] == ["at@1", "in@0", "position@1"]
+    holding = next(o for o in partitioner.options(furniture) if o.key == "position@1")
+    partition = partitioner.materialize(holding, furniture)
+    # One entry per distinct set of objects: cup2 and the rose add nothing to cup1.
+    assert [(format_atom(p.atom, 0), world.wrap(p.mask).names()) for p in partition.parts] == [
+        ("position(bottle1, x)", ("shelf",)), ("position(cup1, x)", ("table",))]
