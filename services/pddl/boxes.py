@@ -11,9 +11,9 @@ their products; the lists here may overlap, and
   intersect; a variable that only one side binds stays a whole set.
 * :func:`place` lays boxes out as an atom's arguments; a variable repeated there is the
   one place where a product must be split, value by value (a diagonal is no product).
-* A static test cuts a box into the few boxes that avoid the forbidden values:
-  :class:`Distinct` into one box per value the two sets share, :class:`Absent` into at
-  most one box per variable for each forbidden box it meets.
+* A static test cuts boxes into the few boxes that avoid the forbidden values:
+  :class:`Distinct` one box into one box per value its two sets share, :class:`Absent`
+  the boxes that agree on the other variables together, by a difference of relations.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
-from services.pddl.factorised import Box
+from services.pddl.factorised import Box, Factorised
 from services.pddl.model import is_variable
 from services.pddl.objectsets import Bits, ObjectIndex, members
 
@@ -49,37 +49,57 @@ class Distinct:
     def variables(self) -> tuple[str, ...]:
         return tuple(t for t in (self.left, self.right) if isinstance(t, str))
 
-    def cut(self, box: Box, names: Sequence[str]) -> list[Box]:
-        """The tuples of ``box`` (over ``names``) with distinct values, as boxes."""
+    def cut(self, boxes: Sequence[Box], names: Sequence[str]) -> list[Box]:
+        """The tuples of ``boxes`` (over ``names``) with distinct values, as boxes."""
         if isinstance(self.right, int) or isinstance(self.left, int):
             variable, constant = (
                 (self.left, self.right) if isinstance(self.right, int) else (self.right, self.left)
             )
             i = names.index(variable)
-            kept = box[i] & ~(1 << constant)
-            return [_with(box, {i: kept})] if kept else []
+            kept = [_with(box, {i: box[i] & ~(1 << constant)}) for box in boxes]
+            return [box for box in kept if box[i]]
         i, j = names.index(self.left), names.index(self.right)
-        common = box[i] & box[j]
-        if not common:
-            return [box]
-        pieces = [_with(box, {i: box[i] ^ common}), _with(box, {i: common, j: box[j] ^ common})]
-        pieces += [_with(box, {i: 1 << c, j: common ^ (1 << c)}) for c in members(common)]
+        pieces = []
+        for box in boxes:
+            common = box[i] & box[j]
+            if not common:
+                pieces.append(box)
+                continue
+            pieces += [
+                _with(box, {i: box[i] ^ common}),
+                _with(box, {i: common, j: box[j] ^ common}),
+            ]
+            pieces += [_with(box, {i: 1 << c, j: common ^ (1 << c)}) for c in members(common)]
         return [piece for piece in pieces if all(piece)]
 
 
 @dataclass(frozen=True, slots=True)
 class Absent:
-    """The values of ``variables`` form none of the tuples of the ``forbidden`` boxes (an
-    atom of a static predicate, matched against its initial atoms)."""
+    """The values of ``variables`` form no tuple of ``forbidden`` (an atom of a static
+    predicate, matched against its initial atoms)."""
 
     variables: tuple[str, ...]
-    forbidden: tuple[Box, ...]
+    forbidden: Factorised
 
-    def cut(self, box: Box, names: Sequence[str]) -> list[Box]:
-        positions = [names.index(v) for v in self.variables]
-        pieces = [box]
-        for forbidden in self.forbidden:
-            pieces = [rest for piece in pieces for rest in _subtract(piece, positions, forbidden)]
+    def cut(self, boxes: Sequence[Box], names: Sequence[str]) -> list[Box]:
+        """Boxes that agree outside the tested variables are cut together: their tested
+        sets become one relation, less the forbidden one."""
+        tested = [names.index(v) for v in self.variables]
+        others = [i for i in range(len(names)) if i not in tested]
+        groups: dict[Box, list[Box]] = {}
+        for box in boxes:
+            key = tuple(box[i] for i in others)
+            groups.setdefault(key, []).append(tuple(box[i] for i in tested))
+        pieces = []
+        for rest, parts in groups.items():
+            allowed = Factorised.from_boxes(len(tested), parts).difference(self.forbidden)
+            for part in allowed.boxes():
+                piece = [0] * len(names)
+                for i, objects in zip(tested, part, strict=True):
+                    piece[i] = objects
+                for i, objects in zip(others, rest, strict=True):
+                    piece[i] = objects
+                pieces.append(tuple(piece))
         return pieces
 
 
@@ -90,7 +110,7 @@ def cut(boxes: Iterable[Box], names: Sequence[str], tests: Sequence[Test]) -> li
     """The parts of ``boxes`` (over ``names``) that pass every test."""
     boxes = list(boxes)
     for test in tests:
-        boxes = [piece for box in boxes for piece in test.cut(box, names)]
+        boxes = test.cut(boxes, names)
     return boxes
 
 
@@ -208,18 +228,3 @@ def _pairs(left: Sequence[Box], right: Sequence[Box], width: int) -> Iterable[tu
 
 def _with(box: Box, changes: Mapping[int, Bits]) -> Box:
     return tuple(changes.get(i, objects) for i, objects in enumerate(box))
-
-
-def _subtract(box: Box, positions: Sequence[int], forbidden: Box) -> list[Box]:
-    """``box`` minus the tuples whose values at ``positions`` lie in ``forbidden``, as
-    disjoint boxes: one per position, for the values outside it."""
-    if any(not box[p] & objects for p, objects in zip(positions, forbidden, strict=True)):
-        return [box]
-    pieces = []
-    current = list(box)
-    for p, objects in zip(positions, forbidden, strict=True):
-        outside = current[p] & ~objects
-        if outside:
-            pieces.append((*current[:p], outside, *current[p + 1 :]))
-        current[p] &= objects
-    return pieces

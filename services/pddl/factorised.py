@@ -34,7 +34,10 @@ Node = bool | Bits | tuple
 """A trie of some arity: bool (arity 0), bitset (1), or ``((X, child), ...)``."""
 
 _PAIRS_BY_NUMPY = 4096
-"""Above this many group pairs, overlapping groups are found through an id -> group map."""
+"""Above this many group pairs, overlapping groups are found through id -> group maps."""
+
+_ITEMS_BY_NUMPY = 16
+"""Above this many overlapping sets, blocks are refined through an id -> block map."""
 
 
 class Factorised:
@@ -238,6 +241,14 @@ def _union_all(arity: int, nodes: list[Node]) -> Node:
 def _refine(items: list[tuple[Bits, list[Node]]]) -> list[tuple[Bits, list[Node]]]:
     """Disjoint blocks covering the union of the items' object sets, each block with the
     children of every item whose set contains it."""
+    covered, total = 0, 0
+    for objects, _ in items:
+        covered |= objects
+        total += objects.bit_count()
+    if total == covered.bit_count():
+        return items  # already disjoint
+    if len(items) > _ITEMS_BY_NUMPY:
+        return _refine_by_labels(items, covered)
     blocks: list[tuple[Bits, list[Node]]] = []
     covered = 0
     for objects, children in items:
@@ -259,6 +270,32 @@ def _refine(items: list[tuple[Bits, list[Node]]]) -> list[tuple[Bits, list[Node]
     return blocks
 
 
+def _refine_by_labels(items, covered: Bits) -> list[tuple[Bits, list[Node]]]:
+    """:func:`_refine` for many items: each object carries the label of its block, and
+    item ``i`` splits every block it meets, so a label stands for the items that hold its
+    objects (``origin``: the label it was split from, and ``i``)."""
+    label = np.full(covered.bit_length(), -1, np.int64)
+    origin: list[tuple[int, int]] = []
+    for i, (objects, _) in enumerate(items):
+        ids = ids_array(objects)
+        split_from, new = np.unique(label[ids], return_inverse=True)
+        label[ids] = len(origin) + new
+        origin += [(previous, i) for previous in split_from.tolist()]
+    ids = ids_array(covered)
+    order = np.argsort(label[ids], kind="stable")
+    ids, labels = ids[order], label[ids][order]
+    starts = [0, *(np.flatnonzero(np.diff(labels)) + 1).tolist()]
+    blocks = []
+    for start, end in zip(starts, [*starts[1:], len(ids)], strict=True):
+        children: list[Node] = []
+        current = int(labels[start])
+        while current != -1:
+            current, i = origin[current]
+            children += items[i][1]
+        blocks.append((from_ids(ids[start:end].tolist()), children))
+    return blocks
+
+
 def _cover(node: tuple) -> Bits:
     bits = 0
     for objects, _ in node:
@@ -274,11 +311,24 @@ def _overlaps(a: tuple, b: tuple) -> list[list[int]]:
             [j for j, (other, _) in enumerate(b) if objects & other] if objects & covered else []
             for objects, _ in a
         ]
-    owner = np.full(covered.bit_length(), -1, np.int64)
-    for j, (other, _) in enumerate(b):
-        owner[ids_array(other)] = j
-    result = []
-    for objects, _ in a:
-        shared = objects & covered
-        result.append(np.unique(owner[ids_array(shared)]).tolist() if shared else [])
+    mine = _cover(a)
+    length = max(mine.bit_length(), covered.bit_length())
+    shared = ids_array(mine & covered)
+    codes = np.unique(_owners(a, length)[shared] * len(b) + _owners(b, length)[shared])
+    result: list[list[int]] = [[] for _ in a]
+    for code in codes.tolist():
+        result[code // len(b)].append(code % len(b))
     return result
+
+
+def _owners(node: tuple, length: int) -> np.ndarray:
+    """For each object id below ``length``, the index of the group of ``node`` holding it
+    (0 where none does)."""
+    owner = np.zeros(length, np.int64)
+    for j, (objects, _) in enumerate(node):
+        if objects.bit_count() < 4:
+            for i in members(objects):
+                owner[i] = j
+        else:
+            owner[ids_array(objects)] = j
+    return owner

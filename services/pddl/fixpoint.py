@@ -99,8 +99,9 @@ def _tests(body: Body, initial: Relations, index: ObjectIndex) -> list[Test]:
     for pattern in body.absent:
         atoms = initial.get(pattern.predicate)
         terms = terms_of(pattern.terms, index)
+        variables = pattern.variables()
         forbidden = match(atoms.boxes(), terms, {}) if atoms else []
-        tests.append(Absent(pattern.variables(), tuple(forbidden)))
+        tests.append(Absent(variables, Factorised.from_boxes(len(variables), forbidden)))
     return tests
 
 

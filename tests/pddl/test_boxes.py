@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from services.pddl.boxes import Absent, Distinct, cut, join, match, place
+from services.pddl.factorised import Factorised
 from services.pddl.objectsets import from_ids, members
 
 SETS = st.one_of(
@@ -53,7 +54,7 @@ def test_static_tests(boxes, forbidden):
         (x, y) for x, y in tuples if x != y
     }
     assert _tuples(cut(boxes, names, [Distinct("?y", 4)])) == {(x, y) for x, y in tuples if y != 4}
-    absent = Absent(("?y", "?x"), tuple(forbidden))
+    absent = Absent(("?y", "?x"), Factorised.from_boxes(2, forbidden))
     banned = _tuples(forbidden)
     assert _tuples(cut(boxes, names, [absent])) == {
         (x, y) for x, y in tuples if (y, x) not in banned

@@ -3,6 +3,7 @@
 import random
 from itertools import product
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -96,6 +97,18 @@ def test_a_product_is_one_box():
     stored = Factorised.from_boxes(2, [(flowers, vases), *rows])
     assert stored.boxes() == ((flowers, vases),)
     assert stored.count() == 2000 * 1500
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_many_overlapping_boxes(seed):
+    """Past 16 overlapping sets, blocks are refined through labels of objects."""
+    rng = random.Random(seed)
+    boxes = [
+        tuple(from_ids(rng.sample(range(60), rng.randint(1, 20))) for _ in range(3))
+        for _ in range(40)
+    ]
+    built = Factorised.from_boxes(3, boxes)
+    assert built == Factorised.from_tuples(3, _tuples(boxes))
 
 
 def test_union_and_difference_of_many_groups():
