@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from enum import Enum
@@ -63,6 +64,7 @@ from services.goals.outcomes import (
 from services.goals.partitions import Partition, Partitioner
 from services.goals.reachability import Reachability, relaxed
 from services.goals.references import (
+    Atom,
     IdentityAtom,
     Reference,
     TypeAtom,
@@ -167,6 +169,34 @@ class Menu:
         return tuple(e.label for e in self.entries)
 
 
+# --- indexes shared between sessions ----------------------------------------------------
+
+_SHARED_INDEXES = 4
+_indexes_cache: OrderedDict[tuple[int, int, State],
+                            tuple[Problem, Vocabulary, World, Partitioner, Describer]] = (
+    OrderedDict())
+
+
+def _indexes(problem: Problem, state: State,
+             vocabulary: Vocabulary) -> tuple[World, Partitioner, Describer]:
+    """The world index, partitioner and describer of a state, shared by every session on
+    the same problem, state and vocabulary (objects, not values, are compared: a cache
+    entry keeps its problem and vocabulary alive, so their ids stay theirs). The last
+    few states are kept; all three are immutable apart from their internal caches."""
+    key = (id(problem), id(vocabulary), state)
+    cached = _indexes_cache.get(key)
+    if cached is not None and cached[0] is problem and cached[1] is vocabulary:
+        _indexes_cache.move_to_end(key)
+        return cached[2], cached[3], cached[4]
+    world = World(problem.domain, problem.all_objects(), state)
+    partitioner = Partitioner(world, vocabulary)
+    describer = Describer(world, vocabulary, partitioner.named)
+    _indexes_cache[key] = (problem, vocabulary, world, partitioner, describer)
+    while len(_indexes_cache) > _SHARED_INDEXES:
+        _indexes_cache.popitem(last=False)
+    return world, partitioner, describer
+
+
 # --- the session --------------------------------------------------------------------------
 
 
@@ -196,9 +226,8 @@ class GoalMenu:
 
     def _load(self, state: State, reachability: Reachability | None = None) -> None:
         self.state = state
-        self.world = World(self.problem.domain, self.problem.all_objects(), state)
-        self.partitioner = Partitioner(self.world, self.vocabulary)
-        self.describer = Describer(self.world, self.vocabulary, self.partitioner.named)
+        self.world, self.partitioner, self.describer = _indexes(
+            self.problem, state, self.vocabulary)
         configured = self._fixed_reachability
         if reachability is not None:
             self.reach = reachability
@@ -311,7 +340,7 @@ class GoalMenu:
         return self.partitioner.materialize(option, argument.candidates.mask)
 
     @staticmethod
-    def _refined(reference: Reference, atom) -> Reference:
+    def _refined(reference: Reference, atom: Atom) -> Reference:
         match atom:
             case TypeAtom(type_name):
                 return reference.with_type(type_name)
