@@ -23,10 +23,10 @@ branches on one variable at a time.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
-from services.pddl.boxes import Term, match, terms_of
+from services.pddl.boxes import Absent, Distinct, Term, cut, match, terms_of
 from services.pddl.factorised import Box, Factorised
 from services.pddl.objectsets import Bits, ObjectIndex, members
 from services.pddl.relations import Relations
@@ -88,7 +88,7 @@ class ActionInstances:
             terms = terms_of((left, right), index)
             variables = Pattern("=", (left, right)).variables()
             constraints.append(_Constraint(_Kind.DISTINCT, variables, terms, ()))
-        self._constraints = tuple(constraints)
+        self._constraints = _merged(constraints)
         self._acyclic = _berge_acyclic(self._constraints)
         self._watchers: dict[str, list[int]] = {v: [] for v in type_domains}
         for i, constraint in enumerate(self._constraints):
@@ -260,6 +260,28 @@ class ActionInstances:
         for v in open_variables:
             groups.setdefault(find(v), []).append(v)
         return list(groups.values())
+
+
+def _merged(constraints: list[_Constraint]) -> tuple[_Constraint, ...]:
+    """The constraints with each static test whose variables all occur in some
+    reachable-atom constraint applied to that constraint's boxes instead: their
+    conjunction is then one constraint, and GAC on it is exact where GAC on the parts
+    is not (the parts also close a cycle through their variables)."""
+    reached = [c for c in constraints if c.kind is _Kind.REACHED]
+    unmerged = []
+    for test in (c for c in constraints if c.kind is not _Kind.REACHED):
+        scope = set(test.variables)
+        host = next((i for i, r in enumerate(reached) if scope <= set(r.variables)), None)
+        if host is None:
+            unmerged.append(test)
+            continue
+        if test.kind is _Kind.DISTINCT:
+            cutter = Distinct(*test.terms)
+        else:
+            cutter = Absent(test.variables, Factorised.from_boxes(len(scope), test.boxes))
+        boxes = cut(reached[host].boxes, reached[host].variables, [cutter])
+        reached[host] = replace(reached[host], boxes=tuple(boxes))
+    return (*reached, *unmerged)
 
 
 def _revise(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
