@@ -91,7 +91,7 @@ def request(bus: ZenohBus, topic: Topic, message: Any, service: str, timeout_s: 
     except RequestError as error:
         reply = error.reply
         where = f"{bus.key(topic)} via {getattr(bus, 'router', '?')}"
-        if reply.code is ErrorCode.TIMEOUT:
+        if reply.code in (ErrorCode.TIMEOUT, ErrorCode.UNAVAILABLE):
             raise CommandError(f"no {service} answered on {where} ({reply.detail})") from None
         code = EXIT_USAGE if reply.code in _CALLER_ERRORS else EXIT_FAILED
         raise CommandError(

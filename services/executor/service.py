@@ -35,7 +35,7 @@ from services.runtime.bus import Bus, RequestError, ServiceError
 
 log = logging.getLogger("refplan.executor")
 
-PLAN_ATTEMPTS = 3  # a planner that is restarting gets this many tries
+SERVICE_PATIENCE_S = 30.0  # how long a restarting planner or robot is waited for
 ACTIVE_GOAL_FILE = "active-goal.json"
 
 
@@ -179,17 +179,14 @@ class ExecutorService:
             goal=self.request.goal,
             goal_id=execution.goal_id,
         )
-        last = ""
-        for _attempt in range(PLAN_ATTEMPTS):
-            try:
-                reply = self.bus.request(PLANNER_PLAN, request, timeout_s=self.plan_timeout_s)
-            except RequestError as error:
-                last = f"{error.code.value}: {error.reply.detail}"
-                if error.code in (ErrorCode.TIMEOUT, ErrorCode.UNAVAILABLE):
-                    continue
-                break
-            return execution.on_plan(reply)
-        return execution.on_plan_error(PlanOutcome.ERROR, f"the planner failed: {last}")
+        try:
+            reply = self.bus.request_until_served(
+                PLANNER_PLAN, request, timeout_s=self.plan_timeout_s, patience_s=SERVICE_PATIENCE_S
+            )
+        except RequestError as error:
+            detail = f"{error.code.value}: {error.reply.detail}"
+            return execution.on_plan_error(PlanOutcome.ERROR, f"the planner failed: {detail}")
+        return execution.on_plan(reply)
 
     def _call_skill(self, execution: Execution, skill_id: str, step: object) -> list[Command]:
         call = SkillCall(
@@ -201,7 +198,9 @@ class ExecutorService:
             goal_id=execution.goal_id,
         )
         try:
-            self.bus.request(SIM_SKILL, call, timeout_s=10.0)
+            self.bus.request_until_served(
+                SIM_SKILL, call, timeout_s=10.0, patience_s=SERVICE_PATIENCE_S
+            )
         except RequestError as error:
             busy = error.code is ErrorCode.CONFLICT
             return execution.on_skill_rejected(skill_id, error.reply.detail, busy)

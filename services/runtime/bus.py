@@ -21,6 +21,7 @@ import collections
 import logging
 import queue
 import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -32,6 +33,8 @@ from schemas.rpc import RPC_EXCHANGE, Exchange
 from services.runtime.codec import DecodeError, decode, encode
 
 log = logging.getLogger("refplan.bus")
+
+RETRY_PERIOD_S = 0.2
 
 RawCallback = Callable[[str, bytes], None]
 # A raw request handler returns (ok, payload): ok=False means payload is an ErrorReply.
@@ -212,10 +215,19 @@ class Bus(abc.ABC):
         self.publish(RPC_EXCHANGE, exchange, self.service or "anonymous")
 
     def request(self, topic: Topic, request: Any, *fill: str, timeout_s: float = 5.0) -> Any:
-        """Send `request`, return the decoded reply, or raise RequestError (typed)."""
+        """Send `request`, return the decoded reply, or raise RequestError (typed):
+        UNAVAILABLE when nothing serves the key (the query ends at once), TIMEOUT when a
+        server took it but did not answer in time."""
         key = self.key(topic, *fill)
+        started = time.monotonic()
         answer = self.request_raw(key, encode(request), timeout_s)
         if answer is None:
+            if time.monotonic() - started < timeout_s * 0.9:
+                raise RequestError(
+                    ErrorReply(
+                        code=ErrorCode.UNAVAILABLE, key=key, detail="nothing serves this key now"
+                    )
+                )
             raise RequestError(
                 ErrorReply(
                     code=ErrorCode.TIMEOUT, key=key, detail=f"no reply within {timeout_s:g} s"
@@ -230,6 +242,27 @@ class Bus(abc.ABC):
             raise RequestError(
                 ErrorReply(code=ErrorCode.MALFORMED, key=key, detail=f"undecodable reply: {error}")
             ) from None
+
+    def request_until_served(
+        self,
+        topic: Topic,
+        request: Any,
+        *fill: str,
+        timeout_s: float = 5.0,
+        patience_s: float = 30.0,
+    ) -> Any:
+        """`request`, retried while the server is missing or silent (it may be restarting)
+        for up to `patience_s`; any other error is raised at once."""
+        deadline = time.monotonic() + patience_s
+        while True:
+            try:
+                return self.request(topic, request, *fill, timeout_s=timeout_s)
+            except RequestError as error:
+                transient = error.code in (ErrorCode.UNAVAILABLE, ErrorCode.TIMEOUT)
+                if not transient or time.monotonic() > deadline:
+                    raise
+                log.info("%s: %s; retrying", error.reply.key, error.reply.detail)
+                time.sleep(RETRY_PERIOD_S)
 
     def _error(self, code: ErrorCode, detail: str, key: str) -> bytes:
         return encode(ErrorReply(code=code, detail=detail, service=self.service, key=key))

@@ -26,7 +26,8 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 from schemas.health import HEALTH
@@ -35,6 +36,8 @@ from services.runtime.bus import Bus, Declaration
 from services.runtime.config import client_config_json, namespace
 
 EXIT_GRACE_S = 3.0
+PARENT_POLL_S = 0.5
+STOP_SIGNALS = frozenset({signal.SIGTERM, signal.SIGINT})
 SUPERVISOR_PID_ENV = "REFPLAN_SUPERVISOR_PID"
 _PR_SET_PDEATHSIG = 1
 
@@ -82,13 +85,25 @@ class BusLogHandler(logging.Handler):
 
 
 def die_with_parent() -> None:
-    """Ask the kernel for SIGTERM when the supervisor dies; exit if it already has."""
+    """Ask the kernel for SIGTERM when the supervisor dies; exit if it already has.
+    A watchdog thread checks the parent pid too: the kernel's signal follows the parent
+    *thread* that started us, which need not live as long as the parent process."""
     expected = os.environ.get(SUPERVISOR_PID_ENV)
+    if not expected:
+        return  # not started by a supervisor
     if sys.platform.startswith("linux"):
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
-    if expected and os.getppid() != int(expected):
+    if os.getppid() != int(expected):
         os._exit(1)
+
+    def watch() -> None:
+        signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)  # they are the main thread's
+        while os.getppid() == int(expected):
+            time.sleep(PARENT_POLL_S)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
 
 
 def _arm_exit_deadline() -> None:
@@ -103,6 +118,18 @@ def configure_logging(service: str) -> None:
         format=f"%(levelname).1s {service}: %(message)s",
         stream=sys.stderr,
     )
+
+
+@contextlib.contextmanager
+def _signals_to_main_thread_only() -> Iterator[None]:
+    """Open the bus with stop signals blocked, so that the threads it starts (the
+    dispatcher, Zenoh's runtime) inherit the block and the kernel delivers SIGTERM and
+    SIGINT to the main thread, the only one whose waits they interrupt."""
+    signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
 
 
 def run_service(
@@ -128,7 +155,9 @@ def run_service(
         lambda: ZenohBus(client_config_json(), namespace=namespace(), service=name)
     )
     code = 0
-    with make_bus() as bus:
+    with _signals_to_main_thread_only():
+        bus = make_bus()
+    with bus:
         handler = BusLogHandler(bus, name)
         logging.getLogger().addHandler(handler)
         context = ServiceContext(name=name, bus=bus, stop=stop)

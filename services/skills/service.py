@@ -118,8 +118,8 @@ class SkillServer:
                     )
 
     def _update(self, update: StateUpdate) -> None:
-        try:
-            delta = self.bus.request(KB_UPDATE, update, timeout_s=5.0)
+        try:  # the robot's effects must reach the kb, also across a kb restart
+            delta = self.bus.request_until_served(KB_UPDATE, update, timeout_s=5.0, patience_s=60.0)
         except RequestError as error:
             log.error("kb refused %s: %s", update.source, error.reply.detail)
             return

@@ -55,7 +55,7 @@ def wait_until_served(client: Bus) -> None:
         try:
             client.request(ECHO, Clock(step=0, dt_ns=0), timeout_s=0.5)
         except RequestError as error:
-            return error.code != ErrorCode.TIMEOUT
+            return error.code not in (ErrorCode.TIMEOUT, ErrorCode.UNAVAILABLE)
         return True
 
     wait_for(answered, 5, "the echo queryable to be reachable")
@@ -114,11 +114,11 @@ def test_malformed_payloads_are_counted_answered_and_survived(pair: tuple[Bus, B
     assert service.malformed[echo] == len(garbage)
 
 
-def test_request_without_queryable_times_out_typed(pair: tuple[Bus, Bus]) -> None:
+def test_request_without_queryable_is_unavailable_at_once(pair: tuple[Bus, Bus]) -> None:
     _, client = pair
     with pytest.raises(RequestError) as error:
-        client.request(KB_QUERY, StateQuery(), timeout_s=0.2)
-    assert error.value.code == ErrorCode.TIMEOUT
+        client.request(KB_QUERY, StateQuery(), timeout_s=5)
+    assert error.value.code == ErrorCode.UNAVAILABLE
 
 
 def test_undecodable_reply_is_a_typed_error(pair: tuple[Bus, Bus]) -> None:
@@ -133,7 +133,7 @@ def _reply_of(client: Bus) -> WorldState | None:
     try:
         return client.request(KB_QUERY, StateQuery(), timeout_s=0.5)
     except RequestError as error:
-        if error.code == ErrorCode.TIMEOUT:
+        if error.code in (ErrorCode.TIMEOUT, ErrorCode.UNAVAILABLE):
             return None
         raise
 
