@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 import msgspec
 
@@ -41,6 +40,6 @@ def run(args: argparse.Namespace) -> int:
             )
     except CommandError as error:
         # On stdout, as before the shared client plumbing (tests/supervisor read it there).
-        return fail(NAME, error, sys.stdout)
+        return fail(NAME, error)
     print(msgspec.json.encode(status).decode() if args.json else format_status(status))
     return EXIT_OK

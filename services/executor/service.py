@@ -96,7 +96,7 @@ class ExecutorService:
             case SubmitGoal():
                 return self._submit(message)
             case CancelGoal(goal_id=goal_id):
-                if self.execution is None or self.execution.goal_id != goal_id:
+                if not self._active() or self.execution.goal_id != goal_id:  # type: ignore[union-attr]
                     raise ServiceError(ErrorCode.NOT_FOUND, f"no active goal {goal_id!r}")
                 self._run(self.execution.cancel())
                 return GoalAccepted(goal_id=goal_id)

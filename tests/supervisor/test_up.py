@@ -123,4 +123,4 @@ def test_status_without_a_running_stack_says_so() -> None:
         timeout=30,
     )
     assert result.returncode == 1
-    assert "is `refplan up` running?" in result.stdout
+    assert "is `refplan up` running?" in result.stderr
