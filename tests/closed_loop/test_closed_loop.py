@@ -39,9 +39,9 @@ when = { type = "OnSkill", action = "grasp", status = "started" }
 
 
 def start(tmp_path: Path, disturbances: str, step_period_s: float = 0.005) -> Up:
-    up = Up(tmp_path, closed_loop_stack(tmp_path, disturbances, step_period_s), services=5)
+    up = Up(tmp_path, closed_loop_stack(tmp_path, disturbances, step_period_s), services=6)
     try:
-        wait_for(up.all_ready, 90, "the five services ready")
+        wait_for(up.all_ready, 90, "the six services ready")
     except AssertionError:
         output = up.output()
         up.close()
