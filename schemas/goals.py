@@ -60,7 +60,14 @@ class MenuClose(Message, frozen=True, kw_only=True, tag=True):
     session_id: str
 
 
-MenuRequest = MenuOpen | MenuChoose | MenuBack | MenuClose
+class MenuSubmit(Message, frozen=True, kw_only=True, tag=True):
+    """Hand the session's complete goal to the executor under `goal_id`."""
+
+    session_id: str
+    goal_id: str
+
+
+MenuRequest = MenuOpen | MenuChoose | MenuBack | MenuClose | MenuSubmit
 
 GOALS_SESSION = Topic(
     "goals/session",

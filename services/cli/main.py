@@ -25,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "goal",
     "watch",
     "replay",
+    "session",
 )
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 
 from schemas.errors import ErrorCode
+from schemas.execution import EXECUTOR_GOAL, SubmitGoal
 from schemas.goals import (
     GOALS_MENU,
     GOALS_SESSION,
@@ -28,6 +29,7 @@ from schemas.goals import (
     MenuClose,
     MenuOpen,
     MenuRequest,
+    MenuSubmit,
     MenuView,
 )
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
@@ -38,14 +40,10 @@ from services.goals.sessions import (
     TooManySessions,
     UnknownSession,
 )
-from services.pddl import Fact, State
+from services.kb.client import state_of
 from services.runtime.bus import Bus, RequestError, ServiceError
 
 log = logging.getLogger("refplan.goals")
-
-
-def state_of(world: WorldState) -> State:
-    return State(Fact(f.predicate, tuple(f.args)) for f in world.facts)
 
 
 class GoalsService:
@@ -126,6 +124,8 @@ class GoalsService:
                     view = self.table.back(session_id)
                 case MenuClose(session_id=session_id):
                     return self.table.close(session_id)
+                case MenuSubmit(session_id=session_id, goal_id=goal_id):
+                    return self._submit(self.table.view(session_id), goal_id)
                 case _:
                     raise ServiceError(
                         ErrorCode.INVALID, f"unexpected request {type(request).__name__}"
@@ -137,6 +137,24 @@ class GoalsService:
         except TooManySessions as error:
             raise ServiceError(ErrorCode.UNAVAILABLE, str(error)) from None
         self._push(view)
+        return view
+
+    def _submit(self, view: MenuView, goal_id: str) -> MenuView:
+        """The session's goal to the executor; the executor's refusal comes back as is."""
+        if not view.complete or view.goal is None:
+            raise ServiceError(
+                ErrorCode.INVALID,
+                f"session {view.session_id!r} has no complete goal yet: {view.title}",
+            )
+        try:
+            self.bus.request(
+                EXECUTOR_GOAL,
+                SubmitGoal(stamp_ns=view.stamp_ns, goal_id=goal_id, goal=view.goal),
+                timeout_s=10.0,
+            )
+        except RequestError as error:
+            raise ServiceError(error.code, f"executor: {error.reply.detail}") from None
+        log.info("session %s submitted as goal %s", view.session_id, goal_id)
         return view
 
     # -- outputs ---------------------------------------------------------------------------

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -126,3 +128,34 @@ def test_a_killed_service_is_restarted_and_the_goal_still_reached(
     scan = RecordingScan(recording)
     assert sum(1 for _ in scan.messages()) > 100
     assert scan.completeness is Completeness.FINISHED, "the recorder was stopped, not killed"
+
+
+def test_a_goal_formulated_in_a_menu_session_is_executed(tmp_path: Path) -> None:
+    """The user's path: menus on the goals service, then the executor runs the goal."""
+    up = start(tmp_path, "")
+    try:
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "services.cli.main",
+                "session",
+                "--port",
+                str(up.port),
+                "--choose",
+                "drop",
+                "--choose",
+                "the dining table",
+                "--submit",
+                "--id",
+                "menu",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert done.returncode == 0, done.stdout + done.stderr
+        assert "drop: the robot; the cup; the dining table" in done.stdout
+        assert done.stdout.rstrip().endswith("menu reached at revision 5")
+    finally:
+        up.close()
