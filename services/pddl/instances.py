@@ -3,54 +3,40 @@
 An action's relaxed precondition is a constraint network: one variable per parameter
 (after unification), each with a domain (a bitset of its type's objects, cut down to the
 argument set the caller chose), and one constraint per reachable atom pattern, static
-negative test and inequality. Queries run generalised arc consistency (GAC), which
-deletes every value that no tuple of some constraint supports. A positive constraint is
-a union of boxes (the factorised reachable atoms matched against its pattern), and a
-tuple of a box lies within the domains iff each of the box's sets meets its variable's
-domain, so one pass over the boxes gives every variable's supported values as unions of
-intersections, without looking at a single tuple.
+negative test and inequality (:mod:`services.pddl.constraints`; a test whose variables
+all occur in one atom pattern is folded into that pattern's boxes). Queries run
+generalised arc consistency (GAC), which deletes every value that no tuple of some
+constraint supports, box by box, without looking at single tuples.
 
 Exactness: when the network is Berge-acyclic (no cycle through variables and
-constraints, as in every action of the household domain), GAC leaves exactly the values
-that occur in some solution, so :meth:`candidates` is one GAC pass. Otherwise each value
-left by GAC is confirmed by a search for a solution. Counting splits the open variables
-into independent parts and multiplies their counts: a variable that no constraint ties
-to another open one adds a factor of its domain size, a part that one reachable-atom
-constraint ties together is counted from that constraint's boxes, and any other part
-branches on one variable at a time.
+constraints, as in every action of the household domain but ``approach``), GAC leaves
+exactly the values that occur in some solution, so :meth:`candidates` is one GAC pass.
+Otherwise each value left by GAC is confirmed by a search for a solution.
+
+Counting splits the open variables (more than one value left) into parts that no
+constraint links, and multiplies their counts: a lone variable adds a factor of its
+domain size; a part whose links form a tree is counted by passing messages along the
+tree (per value, how many ways the subtree below extends it), unless existential
+variables stand between parameters; any other part branches on one parameter at a time
+and recurses.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
-from enum import Enum
 
-from services.pddl.boxes import Absent, Distinct, Term, cut, match, terms_of
-from services.pddl.factorised import Box, Factorised
-from services.pddl.objectsets import Bits, ObjectIndex, members
+import numpy as np
+
+from services.pddl.boxes import match, terms_of
+from services.pddl.constraints import Constraint, Kind, berge_acyclic, merged, message, revise
+from services.pddl.objectsets import Bits, ObjectIndex, ids_array, members
 from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, Pattern
 
 Domains = dict[str, Bits]
 
-
-class _Kind(Enum):
-    REACHED = "some reachable atom matches"
-    ABSENT = "no initial atom of a static predicate matches"
-    DISTINCT = "the two terms differ"
-
-
-@dataclass(frozen=True, slots=True)
-class _Constraint:
-    """A condition on ``variables``. For REACHED and ABSENT, ``boxes`` are the matching
-    atoms over ``variables`` (disjoint, from a canonical relation); DISTINCT has the two
-    ``terms`` (a variable, or an object id) and no boxes."""
-
-    kind: _Kind
-    variables: tuple[str, ...]
-    terms: tuple[Term, ...]
-    boxes: tuple[Box, ...]
+_INT64_BELOW = 2**62
+"""Counts bounded by this are passed in int64 arrays; larger ones in Python ints."""
 
 
 class ActionInstances:
@@ -73,23 +59,24 @@ class ActionInstances:
         self._ground_holds = True
         constraints = []
         for kind, patterns, relations in (
-            (_Kind.REACHED, body.atoms, reached),
-            (_Kind.ABSENT, body.absent, initial),
+            (Kind.REACHED, body.atoms, reached),
+            (Kind.ABSENT, body.absent, initial),
         ):
             for pattern in patterns:
                 terms = terms_of(pattern.terms, index)
                 relation = relations.get(pattern.predicate)
                 boxes = tuple(match(relation.boxes(), terms, {})) if relation else ()
                 if pattern.variables():
-                    constraints.append(_Constraint(kind, pattern.variables(), terms, boxes))
-                elif bool(boxes) != (kind is _Kind.REACHED):
+                    constraints.append(Constraint(kind, pattern.variables(), terms, boxes))
+                elif bool(boxes) != (kind is Kind.REACHED):
                     self._ground_holds = False
         for left, right in body.distinct:
             terms = terms_of((left, right), index)
             variables = Pattern("=", (left, right)).variables()
-            constraints.append(_Constraint(_Kind.DISTINCT, variables, terms, ()))
-        self._constraints = _merged(constraints)
-        self._acyclic = _berge_acyclic(self._constraints)
+            constraints.append(Constraint(Kind.DISTINCT, variables, terms, ()))
+        self._constraints = merged(constraints)
+        self._acyclic = berge_acyclic(c.variables for c in self._constraints)
+        self._size = len(index)
         self._watchers: dict[str, list[int]] = {v: [] for v in type_domains}
         for i, constraint in enumerate(self._constraints):
             for variable in constraint.variables:
@@ -148,7 +135,7 @@ class ActionInstances:
         while queue:
             current = queue.pop()
             queued.discard(current)
-            for variable, values in _revise(self._constraints[current], domains).items():
+            for variable, values in revise(self._constraints[current], domains).items():
                 if not values:
                     return None
                 domains[variable] = values
@@ -178,9 +165,9 @@ class ActionInstances:
             return domains[component[0]].bit_count() if branching else 1
         if not branching:
             return int(self._acyclic or self._solvable(component, domains))
-        direct = self._box_count(component, domains, param_variables)
-        if direct is not None:
-            return direct
+        tree = self._tree_count(component, domains, param_variables)
+        if tree is not None:
+            return tree
         variable = min(branching, key=lambda v: domains[v].bit_count())
         count = 0
         for value in members(domains[variable]):
@@ -192,35 +179,54 @@ class ActionInstances:
                 break
         return count
 
-    def _box_count(self, component, domains, param_variables) -> int | None:
-        """The count of a component that a single reachable-atom constraint links: its
-        boxes cut to the domains, projected on the parameters. Constraints on one open
-        variable are already enforced by GAC. None if the component is not of that kind."""
+    def _tree_count(self, component, domains: Domains, param_variables) -> int | None:
+        """The distinct parameter tuples of a part whose linking constraints (those on
+        two or more of its variables) form a tree, by messages from the leaves to a
+        parameter at the root. A subtree without parameters only has to exist: its
+        messages are capped at 1. None if the links close a cycle, or if a non-parameter
+        variable has parameters below it or shares a constraint's children with them
+        (then distinct tuples are no sum of products)."""
         scope = set(component)
         linking = [c for c in self._constraints if len(scope.intersection(c.variables)) > 1]
-        if len(linking) != 1 or linking[0].kind is not _Kind.REACHED:
+        if not berge_acyclic([v for v in c.variables if v in scope] for c in linking):
             return None
-        (constraint,) = linking
-        keep = [
-            k for k, v in enumerate(constraint.variables) if v in scope and v in param_variables
-        ]
-        boxes = []
-        for box in constraint.boxes:
-            cut = [
-                objects & domains[v] for objects, v in zip(box, constraint.variables, strict=True)
-            ]
-            if all(cut):
-                boxes.append(tuple(cut[k] for k in keep))
-        if scope <= param_variables:
-            # Dropping only single-valued variables keeps the boxes disjoint.
-            total = 0
-            for box in boxes:
-                product = 1
-                for objects in box:
-                    product *= objects.bit_count()
-                total += product
-            return total
-        return Factorised.from_boxes(len(keep), boxes).count()
+        bound = 1
+        for variable in component:
+            bound *= domains[variable].bit_count()
+        dtype = np.int64 if bound < _INT64_BELOW else object
+
+        def weights(variable: str, parent: Constraint | None) -> tuple[np.ndarray, bool] | None:
+            """Per value of ``variable``, the count of its subtree, and whether that
+            subtree holds a parameter."""
+            result = np.zeros(self._size, dtype)
+            result[ids_array(domains[variable])] = 1
+            holds_parameter = False
+            for constraint in linking:
+                if constraint is parent or variable not in constraint.variables:
+                    continue
+                below, flags = {}, []
+                for child in constraint.variables:
+                    if child in scope and child != variable:
+                        counted = weights(child, constraint)
+                        if counted is None:
+                            return None
+                        below[child], flag = counted
+                        flags.append(flag)
+                incoming = message(constraint, variable, below, domains, self._size, dtype)
+                if not any(flags):
+                    incoming = np.minimum(incoming, 1)
+                elif all(flags):
+                    holds_parameter = True
+                else:
+                    return None
+                result *= incoming
+            if holds_parameter and variable not in param_variables:
+                return None
+            return result, holds_parameter or variable in param_variables
+
+        root = next(v for v in component if v in param_variables)
+        counted = weights(root, None)
+        return None if counted is None else int(counted[0].sum())
 
     def _extends(self, domains: Domains, variable: str, value: int) -> bool:
         reduced = self._propagate({**domains, variable: 1 << value})
@@ -260,118 +266,3 @@ class ActionInstances:
         for v in open_variables:
             groups.setdefault(find(v), []).append(v)
         return list(groups.values())
-
-
-def _merged(constraints: list[_Constraint]) -> tuple[_Constraint, ...]:
-    """The constraints with each static test whose variables all occur in some
-    reachable-atom constraint applied to that constraint's boxes instead: their
-    conjunction is then one constraint, and GAC on it is exact where GAC on the parts
-    is not (the parts also close a cycle through their variables)."""
-    reached = [c for c in constraints if c.kind is _Kind.REACHED]
-    unmerged = []
-    for test in (c for c in constraints if c.kind is not _Kind.REACHED):
-        scope = set(test.variables)
-        host = next((i for i, r in enumerate(reached) if scope <= set(r.variables)), None)
-        if host is None:
-            unmerged.append(test)
-            continue
-        if test.kind is _Kind.DISTINCT:
-            cutter = Distinct(*test.terms)
-        else:
-            cutter = Absent(test.variables, Factorised.from_boxes(len(scope), test.boxes))
-        boxes = cut(reached[host].boxes, reached[host].variables, [cutter])
-        reached[host] = replace(reached[host], boxes=tuple(boxes))
-    return (*reached, *unmerged)
-
-
-def _revise(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
-    """The shrunken domains of the constraint's variables (only those that shrank)."""
-    match constraint.kind:
-        case _Kind.REACHED:
-            supported = _reached_support(constraint, domains)
-        case _Kind.ABSENT:
-            supported = _absent_support(constraint, domains)
-        case _Kind.DISTINCT:
-            supported = _distinct_support(constraint, domains)
-    return {v: s for v, s in supported.items() if s != domains[v]}
-
-
-def _reached_support(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
-    """Per variable, the union over the boxes that meet every domain of the box's set
-    cut to the domain."""
-    variables = constraint.variables
-    current = [domains[v] for v in variables]
-    supported = [0] * len(variables)
-    for box in constraint.boxes:
-        cut = [objects & domain for objects, domain in zip(box, current, strict=True)]
-        if all(cut):
-            supported = [s | c for s, c in zip(supported, cut, strict=True)]
-            if supported == current:
-                break
-    return dict(zip(variables, supported, strict=True))
-
-
-def _absent_support(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
-    """A value is supported if some assignment of the other variables avoids the
-    forbidden atoms: there are more assignments than forbidden ones with that value
-    (the boxes are disjoint, so their products add up)."""
-    variables = constraint.variables
-    current = {v: domains[v] for v in variables}
-    for k, variable in enumerate(variables):
-        total = 1
-        for other in variables:
-            if other != variable:
-                total *= current[other].bit_count()
-        forbidden: list[tuple[Bits, int]] = []
-        for box in constraint.boxes:
-            cut = [objects & current[v] for objects, v in zip(box, variables, strict=True)]
-            if all(cut):
-                weight = 1
-                for j, objects in enumerate(cut):
-                    if j != k:
-                        weight *= objects.bit_count()
-                forbidden.append((cut[k], weight))
-        if sum(weight for _, weight in forbidden) < total:
-            continue
-        counts: dict[int, int] = {}
-        for objects, weight in forbidden:
-            for value in members(objects):
-                counts[value] = counts.get(value, 0) + weight
-        current[variable] &= ~sum(1 << v for v, n in counts.items() if n >= total)
-    return current
-
-
-def _distinct_support(constraint: _Constraint, domains: Domains) -> dict[str, Bits]:
-    """A value is supported unless the other term can only be that same value."""
-    left, right = constraint.terms
-    left_values = domains[left] if isinstance(left, str) else 1 << left
-    right_values = domains[right] if isinstance(right, str) else 1 << right
-    supported = {}
-    if isinstance(left, str):
-        supported[left] = (
-            left_values & ~right_values if right_values.bit_count() == 1 else left_values
-        )
-    if isinstance(right, str):
-        supported[right] = (
-            right_values & ~left_values if left_values.bit_count() == 1 else right_values
-        )
-    return supported
-
-
-def _berge_acyclic(constraints: Sequence[_Constraint]) -> bool:
-    """No cycle in the bipartite graph of variables and constraints."""
-    parent: dict[object, object] = {}
-
-    def find(node):
-        parent.setdefault(node, node)
-        while parent[node] != node:
-            node = parent[node]
-        return node
-
-    for i, constraint in enumerate(constraints):
-        for variable in constraint.variables:
-            a, b = find(("c", i)), find(("v", variable))
-            if a == b:
-                return False
-            parent[a] = b
-    return True
