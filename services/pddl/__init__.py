@@ -43,7 +43,13 @@ Relaxed reachability (``services.pddl.reachability``)
     ``candidates(action, index, chosen)``, ``has_instance(action, chosen)``,
     ``instance_count(action, chosen, limit=None)``; ``chosen`` has one entry per action
     parameter, a set of allowed objects or None. An over-approximation: every truly
-    reachable fact and action instance is included.
+    reachable fact and action instance is included. Relations are stored factorised
+    (unions of products of object sets); ``store_size()`` tells how many tuples and boxes.
+
+Ground semantics (``services.pddl.semantics``)
+    ``holds(condition, state, problem, binding={})``, ``is_applicable(action, args, state,
+    problem)``, ``effects(...) -> (adds, deletes)``, ``successor(...) -> State``.
+    ``parse_condition(text, problem)`` (``services.pddl.parser``) reads a goal on its own.
 
 Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
     ``compile_task(domain, problem, goal=None, extra_facts=(), extra_predicates=())
