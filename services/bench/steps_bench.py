@@ -109,7 +109,7 @@ def count_world(menu: GoalMenu) -> list[TargetSteps]:
     return counts
 
 
-def _after(problem: Problem, state: State, goal: TargetGoal) -> State:
+def state_after(problem: Problem, state: State, goal: TargetGoal) -> State:
     """The state Fast Downward's optimal plan for ``goal`` (its accepted objects) reaches."""
     action = problem.domain.actions[goal.action]
     sets = [
@@ -141,7 +141,7 @@ def scenario_steps(scenario: Scenario, domain: Domain, vocabulary: Vocabulary) -
         greedy_total += greedy.steps
         optimal_total += best.steps
         if number + 1 < len(scenario.goals):
-            state = _after(problem, state, goal)
+            state = state_after(problem, state, goal)
     return greedy_total, optimal_total
 
 

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from services.bench.steps_bench import scenario_steps
+from services.bench.steps_bench import scenario_steps, state_after
 from services.goals import Vocabulary
-from services.pddl import load_domain
+from services.pddl import load_domain, load_problem
 from services.scenarios.catalogue import load_catalogue
 
 HOUSEHOLD = Path(__file__).parents[2] / "domains" / "household"
@@ -23,3 +23,15 @@ def test_optimal_steps_match_the_exact_optimum(scenario):
     greedy, optimal = scenario_steps(scenario, domain, vocabulary)
     assert scenario.optimal_steps == optimal
     assert optimal <= greedy
+
+
+@pytest.mark.integration
+def test_s5_pour_then_give_hands_red_wine_to_the_friend():
+    domain = load_domain(HOUSEHOLD / "domain.pddl")
+    scenario = SCENARIOS["s5-red-wine-for-friend"]
+    problem = load_problem(scenario.problem, domain)
+    poured = state_after(problem, problem.init, scenario.goals[0])
+    assert poured.value("contains", ("glass1",)) == "red-wine"
+    given = state_after(problem, poured, scenario.goals[1])
+    assert given.value("position", ("glass1",)) == "friend"
+    assert given.value("contains", ("glass1",)) == "red-wine"
