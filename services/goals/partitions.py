@@ -257,7 +257,8 @@ class Partitioner:
         type_code = {t: i for i, t in enumerate(types)}
         by_type = np.array([type_code[world.declared_type[n]] for n in world.names],
                            dtype=np.int64).reshape(world.size)
-        groupings = [("type", by_type, tuple(TypeAtom(t) for t in types))]
+        groupings: list[tuple[str, np.ndarray, tuple[Atom, ...]]] = [
+            ("type", by_type, tuple(TypeAtom(t) for t in types))]
         for feature, index in world.features.items():
             if feature.position == 0 and index.functional and index.arity == 2:
                 atoms = tuple(RelationAtom(feature.symbol, 0, (ObjectTerm(v[0]),))
@@ -293,7 +294,7 @@ class Partitioner:
                 parts = []
                 seen: set[bytes] = set()
                 for code in np.flatnonzero(counts):
-                    mask = index.having(code, candidates)
+                    mask = index.having(int(code), candidates)
                     key = np.packbits(mask).tobytes()
                     if key in seen:
                         continue  # same objects as an earlier value: one entry is enough

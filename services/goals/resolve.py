@@ -1,4 +1,5 @@
-"""From a wire `Goal` to the PDDL condition that planner and executor test and plan for.
+"""From a wire `Goal` to the PDDL condition that planner and executor test and plan for,
+and the re-evaluation of a goal's descriptions in a changed world.
 
 A goal is either raw PDDL (`Goal.pddl`) or an action goal (`Goal.action` with one set of
 acceptable objects per parameter), compiled by `compile_goal` so that the planner picks
@@ -10,11 +11,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from schemas.goals import Goal
+import msgspec
+
+from schemas.goals import ArgumentChoice, Goal
+from services.goals.conditions import FREE_VARIABLE
 from services.goals.goal import compile_goal
 from services.pddl import Condition, Fact, PddlError, Predicate, Problem, State
 from services.pddl.parser import parse_condition
 from services.pddl.semantics import holds
+from services.pddl.writer import write_condition
 
 
 class InvalidGoal(ValueError):
@@ -68,3 +73,54 @@ def resolve_goal(goal: Goal, problem: Problem) -> ResolvedGoal:
         sets.append(tuple(argument.objects))
     compiled = compile_goal(problem, action, sets)
     return ResolvedGoal(compiled.condition, compiled.facts, compiled.predicates)
+
+
+@dataclass(frozen=True)
+class Refreshed:
+    """A goal re-evaluated in a new world: the goal to plan, and what changed, in words."""
+
+    goal: Goal
+    changes: tuple[str, ...] = ()
+
+
+def refresh_goal(goal: Goal, problem: Problem) -> Refreshed:
+    """Re-evaluate the arguments chosen by description in `problem`'s initial state (the
+    world now): each becomes the set of objects that satisfy its condition. Raises
+    InvalidGoal when one no longer fits any object, naming it in words."""
+    if not goal.action or not any(a.condition for a in goal.arguments):
+        return Refreshed(goal)
+    action = problem.domain.actions.get(goal.action)
+    if action is None:
+        raise InvalidGoal(f"unknown action {goal.action!r}")
+    arguments: list[ArgumentChoice] = []
+    changes: list[str] = []
+    for param, argument in zip(action.params, goal.arguments, strict=True):
+        if not argument.condition:
+            arguments.append(argument)
+            continue
+        try:
+            condition = parse_condition(
+                argument.condition, problem, f"<{param.name}>", {FREE_VARIABLE: param.type}
+            )
+        except PddlError as error:
+            raise InvalidGoal(f"{param.name}: {error}") from None
+        objects = tuple(
+            sorted(
+                o
+                for o in problem.objects_of_type(param.type)
+                if holds(condition, problem.init, problem, {FREE_VARIABLE: o})
+            )
+        )
+        if not objects:
+            raise InvalidGoal(
+                f"{param.name}: nothing is {argument.words or argument.formula} any more"
+            )
+        if objects != tuple(sorted(argument.objects)):
+            changes.append(
+                f"{param.name} ({argument.words or argument.formula}): "
+                f"{', '.join(sorted(argument.objects))} -> {', '.join(objects)}"
+            )
+        arguments.append(msgspec.structs.replace(argument, objects=objects))
+    refreshed = msgspec.structs.replace(goal, arguments=tuple(arguments))
+    text = write_condition(resolve_goal(refreshed, problem).condition)
+    return Refreshed(msgspec.structs.replace(refreshed, pddl=text), tuple(changes))

@@ -26,11 +26,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
+from services.goals.conditions import reference_condition
 from services.goals.errors import ChoiceError, GoalsError
 from services.goals.menu import ActionImpossible, ChoiceImpossible, GoalMenu, RebaseReport
 from services.goals.reachability import Reachability, relaxed
+from services.goals.references import Reference
 from services.goals.vocabulary import Vocabulary
-from services.pddl import Problem, State
+from services.pddl import Domain, Problem, State
+from services.pddl.writer import write_condition
 
 NO_REVISION = -1  # the view was built from the problem's initial state, not from the kb
 DEFAULT_MAX_SESSIONS = 64
@@ -240,11 +243,27 @@ def _dropped(report: RebaseReport, chosen: dict[str, str]) -> tuple[str, ...]:
 def wire_goal(menu: GoalMenu) -> Goal:
     """The complete session's goal: one `ArgumentChoice` per action parameter."""
     goal = menu.goal()
+    domain = menu.problem.domain
     return Goal(
         action=goal.action,
         arguments=tuple(
-            ArgumentChoice(objects=a.objects, formula=a.formula, words=a.words)
-            for a in goal.arguments
+            ArgumentChoice(
+                objects=a.objects,
+                formula=a.formula,
+                words=a.words,
+                condition=_description(argument.reference, a.objects, a.open, domain),
+            )
+            for a, argument in zip(goal.arguments, menu.arguments, strict=True)
         ),
         pddl=goal.pddl,
     )
+
+
+def _description(
+    reference: Reference, objects: tuple[str, ...], open_: bool, domain: Domain
+) -> str:
+    """The condition of an argument chosen as a set by its description ("" for one
+    singled-out object, or a parameter the goal leaves open): re-evaluated on replans."""
+    if open_ or len(objects) < 2 or not reference.atoms:
+        return ""
+    return write_condition(reference_condition(reference, domain))

@@ -20,6 +20,7 @@ Descriptions are cached per world and vocabulary (a :class:`Describer` is built 
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from functools import cached_property
 
 import numpy as np
@@ -79,7 +80,7 @@ class Describer:
             )
         )
 
-    def object(self, name: str, depth: int | None = None) -> str:
+    def describe(self, name: str, depth: int | None = None) -> str:
         """A noun phrase telling ``name`` apart from the other objects of its type."""
         index = self.world.index[name]
         depth = self.vocabulary.nesting if depth is None else depth
@@ -182,7 +183,7 @@ class Describer:
         atoms = reference.atoms
         identities = [a for a in atoms if isinstance(a, IdentityAtom)]
         if identities:
-            return self.object(identities[0].name)
+            return self.describe(identities[0].name)
         type_name = reference.type_name
         if objects is not None and objects.any():
             type_name = self.world.most_specific_type(objects)
@@ -190,7 +191,7 @@ class Describer:
         return article(self._noun_phrase(type_name, rest, self.vocabulary.nesting),
                        unique=count == 1)
 
-    def _noun_phrase(self, type_name: str | None, atoms: list[Atom], depth: int) -> str:
+    def _noun_phrase(self, type_name: str | None, atoms: Sequence[Atom], depth: int) -> str:
         noun = self.vocabulary.noun(type_name) if type_name else "thing"
         before: list[str] = []
         after: list[str] = []
@@ -216,7 +217,7 @@ class Describer:
         depth = self.vocabulary.nesting if depth is None else depth
         match atom:
             case IdentityAtom(name):
-                return self.object(name, depth)
+                return self.describe(name, depth)
             case TypeAtom(type_name):
                 return self.vocabulary.noun(type_name)
             case RelationAtom(symbol, position, args):
@@ -224,7 +225,7 @@ class Describer:
             case AbsentAtom(symbol, _):
                 return f"without {words_of(symbol)}"
             case NotAtom(IdentityAtom(name)):
-                return f"other than {self.object(name, depth)}"
+                return f"other than {self.describe(name, depth)}"
             case NotAtom(TypeAtom(type_name)):
                 return f"that is not {article(self.vocabulary.noun(type_name), unique=False)}"
             case NotAtom(inner):
@@ -239,18 +240,18 @@ class Describer:
         template = self.vocabulary.phrase(
             symbol, position, arity, self.world.is_function(symbol)
         )
-        slots = list(args)
-        slots.insert(position, ANY_SLOT)
+        slots: list[Term | None] = list(args)
+        slots.insert(position, None)  # x itself: no phrase names its own position
         return _PLACEHOLDER.sub(
             lambda m: self._term(slots[int(m.group(1))], depth)
             if int(m.group(1)) < len(slots) else m.group(0),
             template,
         )
 
-    def _term(self, term: Term | object, depth: int) -> str:
+    def _term(self, term: Term | None, depth: int) -> str:
         match term:
             case ObjectTerm(name) if name in self.world.index:
-                return self.object(name, max(depth, 0))
+                return self.describe(name, max(depth, 0))
             case ObjectTerm(name):
                 return words_of(name)
             case AnyTerm():
@@ -264,8 +265,6 @@ class Describer:
         """An entry's label: the words of the atom it adds."""
         return self.atom(atom)
 
-
-ANY_SLOT = object()
 
 
 def _without_redundant(chosen: list[tuple[FeatureIndex, int, np.ndarray]],

@@ -15,14 +15,14 @@ def describer(world: World, vocabulary: Vocabulary) -> Describer:
 
 def test_named_objects_read_as_their_words(world: World, vocabulary: Vocabulary) -> None:
     words = describer(world, vocabulary)
-    assert words.object("table") == "the table"
-    assert words.object("water") == "water"
-    assert words.object("robby") == "the robot"
+    assert words.describe("table") == "the table"
+    assert words.describe("water") == "water"
+    assert words.describe("robby") == "the robot"
 
 
 def test_a_type_alone_is_enough_for_the_only_bottle(world: World,
                                                     vocabulary: Vocabulary) -> None:
-    assert describer(world, vocabulary).object("bottle1") == "the bottle"
+    assert describer(world, vocabulary).describe("bottle1") == "the bottle"
 
 
 def test_descriptions_drop_attributes_the_others_make_unnecessary(
@@ -30,10 +30,10 @@ def test_descriptions_drop_attributes_the_others_make_unnecessary(
     words = describer(world, vocabulary)
     # cup3 is the only cup on the shelf: its colour (preferred, tried first) does not
     # single it out and the position alone does, so the colour is dropped.
-    assert words.object("cup3") == "the cup on the shelf"
-    assert words.object("cup2") == "the blue cup"
+    assert words.describe("cup3") == "the cup on the shelf"
+    assert words.describe("cup2") == "the blue cup"
     # cup1: red rules out cup2, the table rules out cup3; neither suffices alone.
-    assert words.object("cup1") == "the red cup on the table"
+    assert words.describe("cup1") == "the red cup on the table"
 
 
 def test_object_reference_is_the_description_as_a_formula(world: World,
@@ -63,6 +63,6 @@ def test_reference_words_use_adjectives_and_articles(world: World,
 
 def test_default_words_without_a_vocabulary(world: World) -> None:
     words = describer(world, Vocabulary.default())
-    assert words.object("cup1") == "cup1"  # every object is named by default
+    assert words.describe("cup1") == "cup1"  # every object is named by default
     unnamed = describer(world, Vocabulary(named_by_default=False))
-    assert unnamed.object("cup2") == "the cup with colored blue"  # blue: no attributes
+    assert unnamed.describe("cup2") == "the cup with colored blue"  # blue: no attributes
