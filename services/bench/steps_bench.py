@@ -11,7 +11,10 @@ Generated worlds
 
     Reported: ``goals`` (targets counted), ``greedy_mean_steps``, ``optimal_mean_steps``,
     ``worst_ratio`` (the largest greedy/optimal over the targets) and the target it came
-    from.
+    from. ``optimal_mean_steps`` is an oracle (its menus may specialise to each target);
+    ``optimal_tree_mean_steps`` is the target-blind yardstick, ``tree_goal_steps``: one
+    menu tree per argument minimising the mean over its candidates, which a menu that
+    does not know the target could really show.
 
 User-study scenarios
     For each scenario of ``domains/household/scenarios/scenarios.toml``, the greedy and
@@ -30,7 +33,7 @@ from services.bench.errors import BenchError
 from services.bench.goals_child import HOUSEHOLD
 from services.goals import GoalMenu, Vocabulary
 from services.goals.goal import compile_goal, effect_parameters
-from services.goals.optimal import Target, greedy_steps, optimal_steps
+from services.goals.optimal import Target, greedy_steps, optimal_steps, tree_goal_steps
 from services.pddl import (
     Domain,
     PlanOutcome,
@@ -58,6 +61,7 @@ class TargetSteps:
     target: Target
     greedy: int
     optimal: int
+    optimal_tree: int
 
 
 def reachable_targets(menu: GoalMenu) -> Iterator[Target]:
@@ -101,11 +105,11 @@ def count_world(menu: GoalMenu) -> list[TargetSteps]:
     counts = []
     for target in reachable_targets(menu):
         greedy, best = greedy_steps(menu, target), optimal_steps(menu, target)
-        if greedy.steps is None or best.steps is None:
-            raise BenchError(
-                f"reachable target {target} cannot be formulated: {greedy.reason or best.reason}"
-            )
-        counts.append(TargetSteps(target, greedy.steps, best.steps))
+        tree = tree_goal_steps(menu, target)
+        if greedy.steps is None or best.steps is None or tree.steps is None:
+            reason = greedy.reason or best.reason or tree.reason
+            raise BenchError(f"reachable target {target} cannot be formulated: {reason}")
+        counts.append(TargetSteps(target, greedy.steps, best.steps, tree.steps))
     return counts
 
 
@@ -174,6 +178,7 @@ def run(
         "goals": len(counts),
         "greedy_mean_steps": sum(c.greedy for c in counts) / len(counts),
         "optimal_mean_steps": sum(c.optimal for c in counts) / len(counts),
+        "optimal_tree_mean_steps": sum(c.optimal_tree for c in counts) / len(counts),
         "worst_ratio": worst.greedy / worst.optimal,
         "worst_target": {
             "action": worst.target.action,

@@ -45,10 +45,12 @@ def test_targets_are_exactly_the_reachable_effect_bindings(objects, seed):
     assert found == expected
 
 
-def test_optimal_never_exceeds_greedy():
+def test_the_oracle_never_exceeds_greedy_or_the_optimal_tree():
     menu = GoalMenu(world(6, 2), vocabulary=VOCABULARY)
     counts = steps_bench.count_world(menu)
     assert counts and all(1 <= c.optimal <= c.greedy for c in counts)
+    # The oracle may specialise its menus to the target; one fixed tree cannot beat it.
+    assert all(c.optimal <= c.optimal_tree for c in counts)
 
 
 @pytest.mark.integration
