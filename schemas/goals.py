@@ -8,11 +8,17 @@ from schemas.base import Kind, Message, Topic
 
 
 class ArgumentChoice(msgspec.Struct, frozen=True, kw_only=True):
-    """One action argument of a goal: the objects acceptable for it and how they read."""
+    """One action argument of a goal: the objects acceptable for it and how they read.
+
+    An argument chosen by description as a set ("any cup with water") also carries the
+    description as a PDDL condition on the free variable `?x` of the parameter's type:
+    when the goal is replanned, the set is whatever satisfies it in the world then. An
+    argument whose objects were singled out keeps exactly those objects."""
 
     objects: tuple[str, ...]
     formula: str = ""  # the referring expression as text, e.g. "cup(x) ∧ contains(x, water)"
     words: str = ""  # the same in words, e.g. "a cup with water"
+    condition: str = ""  # e.g. "(and (exists (?v1 - cup) (= ?x ?v1)) (= (contains ?x) water))"
 
 
 class Goal(msgspec.Struct, frozen=True, kw_only=True):

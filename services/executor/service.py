@@ -28,7 +28,7 @@ from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
 from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall, SkillEvent
 from schemas.world import KB_DELTA, WorldDelta
 from services.executor.execution import CallSkill, Command, Emit, Execution, Phase, RequestPlan
-from services.goals.resolve import InvalidGoal, resolve_goal
+from services.goals.resolve import InvalidGoal, refresh_goal, resolve_goal
 from services.kb.client import WorldMirror
 from services.pddl import Problem
 from services.runtime.bus import Bus, RequestError, ServiceError
@@ -172,11 +172,20 @@ class ExecutorService:
 
     def _plan(self, execution: Execution, revision: int) -> list[Command]:
         assert self.request is not None
+        # The arguments chosen by description are re-evaluated in the world as it is now.
+        world = self.problem.with_init(self.world.state)
+        try:
+            refreshed = refresh_goal(self.request.goal, world)
+            execution.goal = resolve_goal(refreshed.goal, world)
+        except InvalidGoal as error:
+            return execution.on_plan_error(PlanOutcome.INVALID_GOAL, str(error))
+        for change in refreshed.changes:
+            log.info("%s: %s", execution.goal_id, change)
         request = PlanRequest(
             stamp_ns=self.bus.handling_stamp_ns,
             domain=self.problem.domain.name,
             revision=revision,
-            goal=self.request.goal,
+            goal=refreshed.goal,
             goal_id=execution.goal_id,
         )
         try:

@@ -10,7 +10,7 @@ tests, ``(= (f a) v)`` in ``:init``), and ``:constants``. Everything else raises
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from services.pddl.errors import (
@@ -376,8 +376,11 @@ def _init(section: SList | None, vocabulary: Vocabulary) -> State:
 # --- a condition on its own -------------------------------------------------------------
 
 
-def parse_condition(text: str, problem: Problem, filename: str = "<goal>") -> Condition:
+def parse_condition(
+    text: str, problem: Problem, filename: str = "<goal>", variables: Mapping[str, str] = {}
+) -> Condition:
     """Parse one condition (a goal typed by a person or a tool) over ``problem``'s
-    objects and its domain's vocabulary; errors are located in ``filename``."""
+    objects and its domain's vocabulary; ``variables`` (name -> type) may occur free.
+    Errors are located in ``filename``."""
     vocabulary = Vocabulary(problem.domain, problem.all_objects())
-    return condition(read(text, filename), vocabulary, {}, "in the goal")
+    return condition(read(text, filename), vocabulary, variables, "in the goal")
