@@ -10,7 +10,7 @@ import pytest
 
 from schemas.disturb import SIM_DISTURB, Disturbance, MoveObject, RemoveObject
 from schemas.errors import ErrorCode
-from schemas.execution import EXECUTOR_GOAL, CancelGoal, SubmitGoal
+from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL, CancelGoal, SubmitGoal
 from schemas.goals import ArgumentChoice, Goal
 from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
 from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall
@@ -173,3 +173,32 @@ def test_skill_server_survives_garbage_and_refuses_impossible_skills(system: Sys
         SkillCall(skill_id="k", action="approach", args=("omnirob", "shelf-left", "pantry")),
     )
     assert accepted.skill_id == "k"
+
+
+def test_executor_plans_a_description_against_the_world_as_it_is(system: System) -> None:
+    """A goal whose description no object fits any more fails with that reason."""
+    events: list = []
+    system.client.subscribe(EXECUTOR_EVENTS, lambda event, key: events.append(event.event))
+    on_the_right_shelf = ArgumentChoice(
+        objects=("cup1",),
+        words="a cup on the right shelf",
+        condition="(and (exists (?v - cup) (= ?x ?v)) (= (position ?x) shelf-right))",
+    )
+    system.client.request(
+        EXECUTOR_GOAL,
+        SubmitGoal(
+            goal_id="g",
+            goal=Goal(
+                action="drop",
+                arguments=(
+                    ArgumentChoice(objects=("omnirob",)),
+                    on_the_right_shelf,
+                    ArgumentChoice(objects=("dining-table",)),
+                ),
+            ),
+        ),
+    )
+    system.network.settle()
+    (failed,) = events
+    assert failed.outcome is PlanOutcome.INVALID_GOAL
+    assert "nothing is a cup on the right shelf any more" in failed.reason
