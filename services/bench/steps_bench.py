@@ -9,12 +9,13 @@ Generated worlds
     best entry) and ``optimal_steps`` (the best menu tree for that target). A step is
     one selection: the action, an entry, ``any`` or ``back``.
 
-    Reported: ``goals`` (targets counted), ``greedy_mean_steps``, ``optimal_mean_steps``,
-    ``worst_ratio`` (the largest greedy/optimal over the targets) and the target it came
-    from. ``optimal_mean_steps`` is an oracle (its menus may specialise to each target);
-    ``optimal_tree_mean_steps`` is the target-blind yardstick, ``tree_goal_steps``: one
-    menu tree per argument minimising the mean over its candidates, which a menu that
-    does not know the target could really show.
+    Reported: ``goals`` (targets counted), ``greedy_mean_steps``, ``optimal_mean_steps``
+    (the exact optimal menu tree: per argument, the one target-blind tree that minimises
+    the mean over its candidates, ``tree_goal_steps``; what a menu that does not know the
+    target could really show), ``worst_ratio`` (the worst world's greedy mean over its
+    optimal-tree mean) and ``worst_world``. For reference also ``oracle_mean_steps`` (the
+    best menus for each target separately, ``optimal_steps``: a lower bound no single menu
+    reaches) and ``worst_goal`` (the target with the largest greedy/oracle ratio).
 
 User-study scenarios
     For each scenario of ``domains/household/scenarios/scenarios.toml``, the greedy and
@@ -158,15 +159,21 @@ def run(
     domain = load_domain(HOUSEHOLD / "domain.pddl")
     vocabulary = Vocabulary.load(HOUSEHOLD / "vocabulary.toml", domain)
     counts: list[TargetSteps] = []
+    world_ratios: dict[int, float] = {}
     for seed in seeds:
         world = household.generate(objects, seed)
         problem = parse_problem(world.to_pddl(), domain, f"<{world.name}>")
         world_counts = count_world(GoalMenu(problem, vocabulary=vocabulary))
         progress(f"world {objects} objects, seed {seed}: {len(world_counts)} targets")
         counts += world_counts
+        if world_counts:
+            world_ratios[seed] = sum(c.greedy for c in world_counts) / sum(
+                c.optimal_tree for c in world_counts
+            )
     if not counts:
         raise BenchError(f"no reachable targets in worlds of {objects} objects")
     worst = max(counts, key=lambda c: (c.greedy / c.optimal, -c.optimal))
+    worst_world = max(world_ratios, key=lambda seed: world_ratios[seed])
     scenarios = {}
     for name, scenario in load_catalogue(CATALOGUE).items():
         greedy, best = scenario_steps(scenario, domain, vocabulary)
@@ -177,16 +184,18 @@ def run(
         "seeds": list(seeds),
         "goals": len(counts),
         "greedy_mean_steps": sum(c.greedy for c in counts) / len(counts),
-        "optimal_mean_steps": sum(c.optimal for c in counts) / len(counts),
-        "optimal_tree_mean_steps": sum(c.optimal_tree for c in counts) / len(counts),
-        "worst_ratio": worst.greedy / worst.optimal,
-        "worst_target": {
+        "optimal_mean_steps": sum(c.optimal_tree for c in counts) / len(counts),
+        "worst_ratio": world_ratios[worst_world],
+        "worst_world": {"objects": objects, "seed": worst_world},
+        "oracle_mean_steps": sum(c.optimal for c in counts) / len(counts),
+        "worst_goal": {
             "action": worst.target.action,
             "arguments": {
                 k: None if v is None else sorted(v) for k, v in worst.target.arguments.items()
             },
             "greedy_steps": worst.greedy,
-            "optimal_steps": worst.optimal,
+            "oracle_steps": worst.optimal,
+            "ratio": worst.greedy / worst.optimal,
         },
         "scenarios": scenarios,
     }

@@ -57,9 +57,11 @@ def test_the_oracle_never_exceeds_greedy_or_the_optimal_tree():
 def test_figures_summarise_the_counted_targets():
     result = steps_bench.run(objects=4, seeds=(0, 1))
     assert result["goals"] > 0
-    assert 1 <= result["optimal_mean_steps"] <= result["greedy_mean_steps"]
-    worst = result["worst_target"]
-    assert result["worst_ratio"] == worst["greedy_steps"] / worst["optimal_steps"] >= 1
+    assert 1 <= result["oracle_mean_steps"] <= result["optimal_mean_steps"]
+    assert result["optimal_mean_steps"] <= result["greedy_mean_steps"]
+    assert result["worst_ratio"] >= 1 and result["worst_world"]["seed"] in (0, 1)
+    worst = result["worst_goal"]
+    assert worst["ratio"] == worst["greedy_steps"] / worst["oracle_steps"] >= 1
     assert set(result["scenarios"]) == {
         "s1-move-to-garden",
         "s2-drink-beer",
