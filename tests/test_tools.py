@@ -11,11 +11,17 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("command", [
-    ["ruff", "check", "schemas", "services", "tests"],
-    ["mypy"],  # files and strictness from pyproject.toml: schemas/ and services/runtime/
-], ids=["ruff", "mypy"])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["ruff", "check", "schemas", "services", "tests"],
+        ["ruff", "format", "--check", "schemas", "services", "tests"],
+        ["mypy"],  # files and strictness from pyproject.toml: schemas/ and services/runtime/
+    ],
+    ids=["ruff", "format", "mypy"],
+)
 def test_tool_is_clean(command: list[str]) -> None:
-    result = subprocess.run([sys.executable, "-m", *command], cwd=REPO, capture_output=True,
-                            text=True, timeout=240)
+    result = subprocess.run(
+        [sys.executable, "-m", *command], cwd=REPO, capture_output=True, text=True, timeout=240
+    )
     assert result.returncode == 0, result.stdout + result.stderr

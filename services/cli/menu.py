@@ -32,12 +32,22 @@ VOCABULARY_FILE = "vocabulary.toml"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--domain", required=True, type=Path, help="PDDL domain file")
     parser.add_argument("--problem", required=True, type=Path, help="PDDL problem file")
-    parser.add_argument("--vocabulary", type=Path, default=None,
-                        help=f"vocabulary TOML (default: {VOCABULARY_FILE} beside the domain)")
-    parser.add_argument("--choose", action="append", default=[], metavar="ENTRY",
-                        help="take this entry (index or label); repeatable")
-    parser.add_argument("--json", action="store_true",
-                        help="print each menu state as one JSON line and exit")
+    parser.add_argument(
+        "--vocabulary",
+        type=Path,
+        default=None,
+        help=f"vocabulary TOML (default: {VOCABULARY_FILE} beside the domain)",
+    )
+    parser.add_argument(
+        "--choose",
+        action="append",
+        default=[],
+        metavar="ENTRY",
+        help="take this entry (index or label); repeatable",
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print each menu state as one JSON line and exit"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,8 +70,7 @@ def run(args: argparse.Namespace) -> int:
     return run_interactive(session, sys.stdin, sys.stdout)
 
 
-def open_session(domain_path: Path, problem_path: Path,
-                 vocabulary_path: Path | None) -> GoalMenu:
+def open_session(domain_path: Path, problem_path: Path, vocabulary_path: Path | None) -> GoalMenu:
     domain = load_domain(domain_path)
     problem = load_problem(problem_path, domain)
     if vocabulary_path is None and (domain_path.parent / VOCABULARY_FILE).is_file():
@@ -94,8 +103,14 @@ def menu_record(session: GoalMenu, chosen: str | None) -> dict[str, Any]:
         "formula": menu.formula,
         "complete": menu.complete,
         "entries": [
-            {"index": e.index, "kind": e.kind.value, "label": e.label, "formula": e.formula,
-             "words": e.words, "objects": list(e.objects)}
+            {
+                "index": e.index,
+                "kind": e.kind.value,
+                "label": e.label,
+                "formula": e.formula,
+                "words": e.words,
+                "objects": list(e.objects),
+            }
             for e in menu.entries
         ],
     }
@@ -105,12 +120,20 @@ def menu_record(session: GoalMenu, chosen: str | None) -> dict[str, Any]:
             "action": goal.action,
             "pddl": goal.pddl,
             "arguments": [
-                {"parameter": a.parameter, "objects": list(a.objects), "formula": a.formula,
-                 "words": a.words, "open": a.open}
+                {
+                    "parameter": a.parameter,
+                    "objects": list(a.objects),
+                    "formula": a.formula,
+                    "words": a.words,
+                    "open": a.open,
+                }
                 for a in goal.arguments
             ],
-            "bindings": ([list(b) for b in goal.bindings] if goal.bindings is not None
-                         else goal.binding_count),
+            "bindings": (
+                [list(b) for b in goal.bindings]
+                if goal.bindings is not None
+                else goal.binding_count
+            ),
             "binding_count": goal.binding_count,
             "facts": [str(f) for f in goal.compiled.facts],
         }
@@ -128,8 +151,11 @@ def render(menu: Menu) -> str:
     lines.append("")
     for entry in menu.entries:
         key = {EntryKind.BACK: "b", EntryKind.ANY: "a"}.get(entry.kind, str(entry.index))
-        count = f"  ({len(entry.objects)})" if entry.kind in (
-            EntryKind.REFINE, EntryKind.OTHER, EntryKind.ANY) else ""
+        count = (
+            f"  ({len(entry.objects)})"
+            if entry.kind in (EntryKind.REFINE, EntryKind.OTHER, EntryKind.ANY)
+            else ""
+        )
         detail = f"   {entry.formula}" if entry.kind in (EntryKind.REFINE, EntryKind.OTHER) else ""
         lines.append(f"  {key:>3}  {entry.label}{count}{detail}")
     return "\n".join(lines)

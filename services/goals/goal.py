@@ -68,8 +68,7 @@ class CompiledGoal:
 
     def task(self, problem: Problem) -> CompiledTask:
         """The Fast Downward task for ``problem`` with this goal and its choice facts."""
-        return compile_task(problem.domain, problem, self.condition, self.facts,
-                            self.predicates)
+        return compile_task(problem.domain, problem, self.condition, self.facts, self.predicates)
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,8 +123,12 @@ def compile_goal(problem: Problem, action: Action, sets: Sequence[Sequence[str]]
             case Add(atom):
                 parts.append(Atom(atom.predicate, tuple(term(a) for a in atom.args)))
             case Assign(fluent, value):
-                parts.append(Equals(FluentTerm(fluent.function,
-                                               tuple(term(a) for a in fluent.args)), term(value)))
+                parts.append(
+                    Equals(
+                        FluentTerm(fluent.function, tuple(term(a) for a in fluent.args)),
+                        term(value),
+                    )
+                )
     body: Condition = parts[0] if len(parts) == 1 else And(tuple(parts))
     condition = Exists(tuple(variables), body) if variables else body
     return CompiledGoal(condition, tuple(predicates), tuple(facts))

@@ -172,13 +172,14 @@ class Menu:
 # --- indexes shared between sessions ----------------------------------------------------
 
 _SHARED_INDEXES = 4
-_indexes_cache: OrderedDict[tuple[int, int, State],
-                            tuple[Problem, Vocabulary, World, Partitioner, Describer]] = (
-    OrderedDict())
+_indexes_cache: OrderedDict[
+    tuple[int, int, State], tuple[Problem, Vocabulary, World, Partitioner, Describer]
+] = OrderedDict()
 
 
-def _indexes(problem: Problem, state: State,
-             vocabulary: Vocabulary) -> tuple[World, Partitioner, Describer]:
+def _indexes(
+    problem: Problem, state: State, vocabulary: Vocabulary
+) -> tuple[World, Partitioner, Describer]:
     """The world index, partitioner and describer of a state, shared by every session on
     the same problem, state and vocabulary (objects, not values, are compared: a cache
     entry keeps its problem and vocabulary alive, so their ids stay theirs). The last
@@ -227,7 +228,8 @@ class GoalMenu:
     def _load(self, state: State, reachability: Reachability | None = None) -> None:
         self.state = state
         self.world, self.partitioner, self.describer = _indexes(
-            self.problem, state, self.vocabulary)
+            self.problem, state, self.vocabulary
+        )
         configured = self._fixed_reachability
         if reachability is not None:
             self.reach = reachability
@@ -267,7 +269,8 @@ class GoalMenu:
         """The actions with a relaxed-reachable instance, sorted."""
         domain = self.problem.domain
         return tuple(
-            name for name in sorted(domain.actions)
+            name
+            for name in sorted(domain.actions)
             if self.reach.has_instance(name, [None] * len(domain.actions[name].params))
         )
 
@@ -301,37 +304,69 @@ class GoalMenu:
             for name in self.actions():
                 params = self.problem.domain.actions[name].params
                 text = f"{name}({', '.join(p.name.lstrip('?') for p in params)})"
-                entries.append(Entry(len(entries), EntryKind.ACTION, words_of(name), text,
-                                     words_of(name), (), action=name))
+                entries.append(
+                    Entry(
+                        len(entries),
+                        EntryKind.ACTION,
+                        words_of(name),
+                        text,
+                        words_of(name),
+                        (),
+                        action=name,
+                    )
+                )
         elif (current := frame.current) is not None:
             partition = self._partition_of(current)
             if partition is not None:
                 for part in partition.parts:
                     atom = self.describer.presentable(part.atom)
                     reference = self._refined(current.reference, atom)
-                    entries.append(self._entry(len(entries), EntryKind.REFINE,
-                                               self.describer.label(atom), reference,
-                                               part.mask))
+                    entries.append(
+                        self._entry(
+                            len(entries),
+                            EntryKind.REFINE,
+                            self.describer.label(atom),
+                            reference,
+                            part.mask,
+                        )
+                    )
                 if partition.has_other:
                     reference = current.reference
                     for atom in partition.other_atoms:
                         reference = reference.and_(atom)
-                    entries.append(self._entry(len(entries), EntryKind.OTHER, OTHER_LABEL,
-                                               reference, partition.other))
-            entries.append(self._entry(len(entries), EntryKind.ANY, ANY_LABEL,
-                                       current.reference, current.candidates.mask))
+                    entries.append(
+                        self._entry(
+                            len(entries), EntryKind.OTHER, OTHER_LABEL, reference, partition.other
+                        )
+                    )
+            entries.append(
+                self._entry(
+                    len(entries),
+                    EntryKind.ANY,
+                    ANY_LABEL,
+                    current.reference,
+                    current.candidates.mask,
+                )
+            )
         if len(self._stack) > 1:
             entries.append(Entry(len(entries), EntryKind.BACK, BACK_LABEL, "", "", ()))
         complete = frame.action is not None and frame.current is None
         return Menu(title, formula, tuple(entries), complete), partition
 
-    def _entry(self, index: int, kind: EntryKind, label: str, reference: Reference,
-               mask: Mask) -> Entry:
+    def _entry(
+        self, index: int, kind: EntryKind, label: str, reference: Reference, mask: Mask
+    ) -> Entry:
         objects = self.world.wrap(mask)
-        return Entry(index, kind, label, reference.formula(),
-                     self.describer.reference(reference, len(objects), objects.mask),
-                     objects.names(),
-                     reference, objects.mask)
+        return Entry(
+            index,
+            kind,
+            label,
+            reference.formula(),
+            self.describer.reference(reference, len(objects), objects.mask),
+            objects.names(),
+            reference,
+            objects.mask,
+        )
 
     def _partition_of(self, argument: Argument) -> Partition | None:
         option = self.partitioner.best(argument.candidates.mask)
@@ -362,12 +397,16 @@ class GoalMenu:
                 words.append(f"some {self.vocabulary.noun(param.type)}")
                 formulas.append(f"{param.type}(x)")
             else:
-                words.append(self.describer.reference(argument.reference,
-                                                      len(argument.candidates),
-                                                      argument.candidates.mask))
+                words.append(
+                    self.describer.reference(
+                        argument.reference, len(argument.candidates), argument.candidates.mask
+                    )
+                )
                 formulas.append(argument.reference.formula())
-        return (f"{words_of(frame.action)}: {'; '.join(words)}",
-                f"{frame.action}({', '.join(formulas)})")
+        return (
+            f"{words_of(frame.action)}: {'; '.join(words)}",
+            f"{frame.action}({', '.join(formulas)})",
+        )
 
     # --- choosing ------------------------------------------------------------------------
 
@@ -422,8 +461,11 @@ class GoalMenu:
                 return matches[0]
             if len(matches) > 1:
                 raise ChoiceError(text, valid, "label is ambiguous, choose by index")
-        matches = [e for e in entries if e.label.lower() == text.lower()
-                   or e.label.replace(" ", "-") == text]
+        matches = [
+            e
+            for e in entries
+            if e.label.lower() == text.lower() or e.label.replace(" ", "-") == text
+        ]
         if len(matches) == 1:
             return matches[0]
         raise ChoiceError(text, valid)
@@ -452,15 +494,19 @@ class GoalMenu:
                 chosen[argument.index] = frozenset(argument.candidates.names())
         return chosen
 
-    def _open_argument(self, action_name: str, index: int,
-                       earlier: Sequence[Argument]) -> Argument:
+    def _open_argument(self, action_name: str, index: int, earlier: Sequence[Argument]) -> Argument:
         candidates = self.world.objects(
             self.reach.candidates(action_name, index, self._chosen(action_name, earlier))
         )
         return self._argument(action_name, index, candidates)
 
-    def _argument(self, action_name: str, index: int, candidates: ObjectSet,
-                  reference: Reference | None = None) -> Argument:
+    def _argument(
+        self,
+        action_name: str,
+        index: int,
+        candidates: ObjectSet,
+        reference: Reference | None = None,
+    ) -> Argument:
         """A parameter with its candidates and, unless given, its starting reference."""
         action = self.problem.domain.actions[action_name]
         param = action.params[index]
@@ -487,8 +533,10 @@ class GoalMenu:
         current = frame.current
         if current is None:
             raise SessionError("no argument is being refined")
-        arguments = tuple(replace(a, settled=settled, refined=True) if a is current else a
-                          for a in frame.arguments)
+        arguments = tuple(
+            replace(a, settled=settled, refined=True) if a is current else a
+            for a in frame.arguments
+        )
         return self._advance(Frame(frame.action, arguments))
 
     def _refine_current(self, reference: Reference, candidates: ObjectSet) -> Frame:
@@ -500,8 +548,9 @@ class GoalMenu:
             settled = Settled.UNIQUE
         elif self.partitioner.best(candidates.mask) is None:
             settled = Settled.EXHAUSTED
-        refined = replace(current, reference=reference, candidates=candidates, settled=settled,
-                          refined=True)
+        refined = replace(
+            current, reference=reference, candidates=candidates, settled=settled, refined=True
+        )
         arguments = tuple(refined if a is current else a for a in frame.arguments)
         return self._advance(Frame(frame.action, arguments))
 
@@ -516,10 +565,14 @@ class GoalMenu:
         action = self.problem.domain.actions[frame.action]
         sets = [a.candidates.names() for a in frame.arguments]
         arguments = tuple(
-            GoalArgument(a.parameter, a.type_name, a.candidates.names(), a.reference.formula(),
-                         self.describer.reference(a.reference, len(a.candidates),
-                                                  a.candidates.mask),
-                         a.settled is Settled.OPEN)
+            GoalArgument(
+                a.parameter,
+                a.type_name,
+                a.candidates.names(),
+                a.reference.formula(),
+                self.describer.reference(a.reference, len(a.candidates), a.candidates.mask),
+                a.settled is Settled.OPEN,
+            )
             for a in frame.arguments
         )
         compiled = compile_goal(self.problem, action, sets)
@@ -531,7 +584,8 @@ class GoalMenu:
             # Every tuple of the product is an instance when the counts agree; otherwise
             # each tuple is checked (at most binding_limit queries).
             bindings = tuple(
-                b for b in itertools.product(*sets)
+                b
+                for b in itertools.product(*sets)
                 if count == product
                 or self.reach.has_instance(frame.action, [frozenset({o}) for o in b])
             )
@@ -564,7 +618,8 @@ class GoalMenu:
         arguments: list[Argument] = []
         for index, param in enumerate(params):
             fresh = self.world.objects(
-                self.reach.candidates(action, index, self._chosen(action, arguments)))
+                self.reach.candidates(action, index, self._chosen(action, arguments))
+            )
             argument = self._argument(action, index, fresh)
             before = previous.get(index)
             if before is not None:
@@ -574,12 +629,16 @@ class GoalMenu:
                 if not keep:
                     outcomes.append(ChoiceImpossible(param.name, lost))
                 else:
-                    outcomes.append(ChoiceNarrowed(param.name, keep.names(), lost) if lost
-                                    else ChoiceKept(param.name, keep.names()))
+                    outcomes.append(
+                        ChoiceNarrowed(param.name, keep.names(), lost)
+                        if lost
+                        else ChoiceKept(param.name, keep.names())
+                    )
                     if argument.settled is None:
                         self._stack.append(Frame(action, (*arguments, argument)))
-                    argument = self._argument(action, index, keep,
-                                              self.describer.common_reference(keep.mask))
+                    argument = self._argument(
+                        action, index, keep, self.describer.common_reference(keep.mask)
+                    )
                     settled = before.settled if before.settled is not None else argument.settled
                     if settled is Settled.AUTO:
                         settled = Settled.UNIQUE  # the user's choice, now down to one object

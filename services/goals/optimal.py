@@ -93,8 +93,9 @@ def optimal_steps(menu: GoalMenu, target: TargetLike) -> StepCount:
     return _goal_steps(menu, target, greedy=False)
 
 
-def argument_steps(partitioner: Partitioner, candidates: Mask, accepted: Mask | None,
-                   greedy: bool) -> tuple[int, Mask] | None:
+def argument_steps(
+    partitioner: Partitioner, candidates: Mask, accepted: Mask | None, greedy: bool
+) -> tuple[int, Mask] | None:
     """Fewest steps to settle one argument from ``candidates`` on an acceptable set, and
     that set; None if no acceptable set can be reached. ``accepted`` None: anything."""
     search = _ArgumentSearch(partitioner, accepted, greedy)
@@ -285,8 +286,7 @@ def tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> Tree
     return TreeSteps(mean, dict(sorted(depths.items())), dict(sorted(leaves.items())))
 
 
-_TREES: WeakKeyDictionary[Partitioner, dict[tuple[bytes, bool], TreeSteps]] = (
-    WeakKeyDictionary())
+_TREES: WeakKeyDictionary[Partitioner, dict[tuple[bytes, bool], TreeSteps]] = WeakKeyDictionary()
 
 
 def cached_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> TreeSteps:

@@ -53,8 +53,7 @@ class RebaseReport:
 
     @property
     def impossible(self) -> tuple[ChoiceImpossible | ActionImpossible, ...]:
-        return tuple(o for o in self.outcomes
-                     if isinstance(o, ChoiceImpossible | ActionImpossible))
+        return tuple(o for o in self.outcomes if isinstance(o, ChoiceImpossible | ActionImpossible))
 
     @property
     def ok(self) -> bool:

@@ -134,8 +134,9 @@ class Partitioner:
     def named(self) -> Mask:
         """The individually named objects (individual references)."""
         world, vocabulary = self.world, self.vocabulary
-        by_type = {t: vocabulary.type_is_named(world.domain, t)
-                   for t in set(world.declared_type.values())}
+        by_type = {
+            t: vocabulary.type_is_named(world.domain, t) for t in set(world.declared_type.values())
+        }
         mask = np.array(
             [n in vocabulary.objects or by_type[world.declared_type[n]] for n in world.names],
             dtype=bool,
@@ -165,8 +166,12 @@ class Partitioner:
         for index in self.world.features.values():
             option = self._relation_option(index, candidates, total)
             found.append(option)
-            if (option is not None and option.entry_count > limit
-                    and index.functional and index.arity == 2):
+            if (
+                option is not None
+                and option.entry_count > limit
+                and index.functional
+                and index.arity == 2
+            ):
                 found.extend(self._nested_options(index, candidates, total))
         offered = [o for o in found if o is not None]
         fitting = [o for o in offered if o.entry_count <= limit]
@@ -178,8 +183,16 @@ class Partitioner:
         options = self.options(candidates)
         return options[0] if options else None
 
-    def _make(self, kind: Kind, key: str, sizes: list[int], other: int, weight: float,
-              classes: list[int] | None = None, **how: object) -> Option | None:
+    def _make(
+        self,
+        kind: Kind,
+        key: str,
+        sizes: list[int],
+        other: int,
+        weight: float,
+        classes: list[int] | None = None,
+        **how: object,
+    ) -> Option | None:
         parts = [n for n in sizes if n > 0]
         if len(parts) + (other > 0) < 2:
             return None
@@ -188,8 +201,9 @@ class Partitioner:
 
     def _identity_option(self, candidates: Mask, total: int) -> Option | None:
         named = int(np.count_nonzero(candidates & self.named))
-        return self._make(Kind.IDENTITY, "identity", [1] * named, total - named,
-                          self.vocabulary.weights.identity)
+        return self._make(
+            Kind.IDENTITY, "identity", [1] * named, total - named, self.vocabulary.weights.identity
+        )
 
     def _type_option(self, candidates: Mask, total: int) -> Option | None:
         top = self.world.most_specific_type(candidates)
@@ -200,11 +214,11 @@ class Partitioner:
         for child in children:
             covered |= self.world.type_mask(child)
         other = int(np.count_nonzero(candidates & ~covered))
-        return self._make(Kind.TYPE, f"type:{top}", sizes, other,
-                          self.vocabulary.weights.type, type_name=top)
+        return self._make(
+            Kind.TYPE, f"type:{top}", sizes, other, self.vocabulary.weights.type, type_name=top
+        )
 
-    def _relation_option(self, index: FeatureIndex, candidates: Mask,
-                         total: int) -> Option | None:
+    def _relation_option(self, index: FeatureIndex, candidates: Mask, total: int) -> Option | None:
         counts = index.counts(candidates)
         sizes = [int(n) for n in counts if 0 < n < total]
         other = int(np.count_nonzero(candidates & ~index.holders))
@@ -215,19 +229,22 @@ class Partitioner:
             if counts.size < 2:
                 return None  # every candidate has the same values: nothing told apart
             classes = [int(n) for n in counts]
-        return self._make(Kind.RELATION, str(index.feature), sizes, other, weight, classes,
-                          feature=index.feature)
+        return self._make(
+            Kind.RELATION, str(index.feature), sizes, other, weight, classes, feature=index.feature
+        )
 
-    def _nested_options(self, index: FeatureIndex, candidates: Mask,
-                        total: int) -> Iterator[Option | None]:
+    def _nested_options(
+        self, index: FeatureIndex, candidates: Mask, total: int
+    ) -> Iterator[Option | None]:
         value_objects = self._value_objects(index)
         if value_objects is None:
             return
         subjects_value = index.single_value[candidates]
         has_value = subjects_value >= 0
         values_of_candidates = value_objects[subjects_value[has_value]]
-        weight = (self.vocabulary.weights.of_symbol(index.feature.symbol)
-                  * self.vocabulary.weights.nested)
+        weight = (
+            self.vocabulary.weights.of_symbol(index.feature.symbol) * self.vocabulary.weights.nested
+        )
         for inner, codes, _labels in self._inner_groupings():
             inner_codes = codes[values_of_candidates]
             grouped = inner_codes[inner_codes >= 0]
@@ -235,8 +252,15 @@ class Partitioner:
             if len(sizes) < 2:
                 continue  # one group only says "has a value", which `other` already does
             other = total - int(grouped.size)
-            yield self._make(Kind.NESTED, f"{index.feature}/{inner}", sizes, other, weight,
-                             feature=index.feature, inner=inner)
+            yield self._make(
+                Kind.NESTED,
+                f"{index.feature}/{inner}",
+                sizes,
+                other,
+                weight,
+                feature=index.feature,
+                inner=inner,
+            )
 
     def _value_objects(self, index: FeatureIndex) -> np.ndarray | None:
         """Object index of each value of a binary feature (None if a value is unknown)."""
@@ -255,14 +279,17 @@ class Partitioner:
         world = self.world
         types = tuple(sorted(set(world.declared_type.values())))
         type_code = {t: i for i, t in enumerate(types)}
-        by_type = np.array([type_code[world.declared_type[n]] for n in world.names],
-                           dtype=np.int64).reshape(world.size)
+        by_type = np.array(
+            [type_code[world.declared_type[n]] for n in world.names], dtype=np.int64
+        ).reshape(world.size)
         groupings: list[tuple[str, np.ndarray, tuple[Atom, ...]]] = [
-            ("type", by_type, tuple(TypeAtom(t) for t in types))]
+            ("type", by_type, tuple(TypeAtom(t) for t in types))
+        ]
         for feature, index in world.features.items():
             if feature.position == 0 and index.functional and index.arity == 2:
-                atoms = tuple(RelationAtom(feature.symbol, 0, (ObjectTerm(v[0]),))
-                              for v in index.values)
+                atoms = tuple(
+                    RelationAtom(feature.symbol, 0, (ObjectTerm(v[0]),)) for v in index.values
+                )
                 groupings.append((str(feature), index.single_value, atoms))
         return groupings
 
@@ -299,10 +326,16 @@ class Partitioner:
                     if key in seen:
                         continue  # same objects as an earlier value: one entry is enough
                     seen.add(key)
-                    parts.append(Part(
-                        RelationAtom(index.feature.symbol, index.feature.position,
-                                     tuple(ObjectTerm(a) for a in index.values[code])),
-                        mask))
+                    parts.append(
+                        Part(
+                            RelationAtom(
+                                index.feature.symbol,
+                                index.feature.position,
+                                tuple(ObjectTerm(a) for a in index.values[code]),
+                            ),
+                            mask,
+                        )
+                    )
                 others = (AbsentAtom(index.feature.symbol, index.feature.position),)
             case Kind.NESTED:
                 parts, others = self._nested_parts(option, candidates)
@@ -313,7 +346,9 @@ class Partitioner:
         other = candidates & ~covered
         return Partition(option, tuple(parts), others, other)
 
-    def _nested_parts(self, option: Option, candidates: Mask) -> tuple[list[Part], tuple[Atom, ...]]:
+    def _nested_parts(
+        self, option: Option, candidates: Mask
+    ) -> tuple[list[Part], tuple[Atom, ...]]:
         assert option.feature is not None
         index = self.world.features[option.feature]
         value_objects = self._value_objects(index)

@@ -277,9 +277,7 @@ def expand_action(
             continue
         at = fact_args.index(variable)
         rest = fact_args[:at] + fact_args[at + 1 :]
-        terms = tuple(
-            bound.get(a, ANY) if is_variable(a) else ObjectTerm(a) for a in rest
-        )
+        terms = tuple(bound.get(a, ANY) if is_variable(a) else ObjectTerm(a) for a in rest)
         relations.append(RelationAtom(symbol, at, terms))
     return tuple(relations)
 

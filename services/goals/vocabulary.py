@@ -143,9 +143,7 @@ class Vocabulary:
                 if words is not None and words.named is not None:
                     return words.named
             seen.update(frontier)
-            frontier = sorted(
-                {p for t in frontier for p in domain.types[t].parents} - seen
-            )
+            frontier = sorted({p for t in frontier for p in domain.types[t].parents} - seen)
         return self.named_by_default
 
     def phrase(self, symbol: str, position: int, arity: int, is_function: bool) -> str:
@@ -187,8 +185,12 @@ class Vocabulary:
                 raise VocabularyError(file, f"menu.{key}", f"must be at least 1, got {menu[key]}")
         weights_table = _table(data, "weights", file)
         _reject_unknown(weights_table, {*_WEIGHT_KEYS, "symbols"}, file, "weights")
-        _check_keys({k: v for k, v in weights_table.items() if k != "symbols"},
-                    _WEIGHT_KEYS, file, "weights")
+        _check_keys(
+            {k: v for k, v in weights_table.items() if k != "symbols"},
+            _WEIGHT_KEYS,
+            file,
+            "weights",
+        )
         symbol_weights = _table(weights_table, "symbols", file, "weights.")
         for key, value in symbol_weights.items():
             _expect(value, float, file, f"weights.symbols.{key}")
@@ -246,7 +248,11 @@ def default_phrase(symbol_words: str, position: int, arity: int, is_function: bo
     ``{p} {others}`` / ``that {others} {p}`` for other predicates."""
     others = [f"{{{i}}}" for i in range(arity) if i != position]
     if is_function and arity == 2:
-        return f"with {symbol_words} {{1}}" if position == 0 else f"that is the {symbol_words} of {{0}}"
+        return (
+            f"with {symbol_words} {{1}}"
+            if position == 0
+            else f"that is the {symbol_words} of {{0}}"
+        )
     if arity == 1:
         return f"that is {symbol_words}"
     if position == 0:
@@ -276,7 +282,8 @@ def _phrases(value: Any, file: str, key: str, arity: int | None) -> tuple[str, .
             index = int(match.group(1))
             if index == position or (arity is not None and index >= arity):
                 raise VocabularyError(
-                    file, f"{key}[{position}]",
+                    file,
+                    f"{key}[{position}]",
                     f"placeholder {{{index}}} in {phrase!r} is not another argument position",
                 )
     return tuple(value)
@@ -296,8 +303,9 @@ def _expect(value: Any, kind: type, file: str, key: str) -> None:
         raise VocabularyError(file, key, f"expected {kind.__name__}, got {value!r}")
 
 
-def _reject_unknown(data: Mapping[str, Any], allowed: frozenset[str] | set[str], file: str,
-                    where: str) -> None:
+def _reject_unknown(
+    data: Mapping[str, Any], allowed: frozenset[str] | set[str], file: str, where: str
+) -> None:
     for key in data:
         if key not in allowed:
             path = f"{where}.{key}" if where else key
@@ -306,8 +314,9 @@ def _reject_unknown(data: Mapping[str, Any], allowed: frozenset[str] | set[str],
             )
 
 
-def _check_keys(table: Mapping[str, Any], schema: Mapping[str, type], file: str,
-                where: str) -> None:
+def _check_keys(
+    table: Mapping[str, Any], schema: Mapping[str, type], file: str, where: str
+) -> None:
     _reject_unknown(table, set(schema), file, where)
     for key, kind in schema.items():
         if key in table:

@@ -75,8 +75,10 @@ class Describer:
         return tuple(
             sorted(
                 candidates,
-                key=lambda i: (not self.vocabulary.is_adjective(i.feature.symbol, 0),
-                               i.feature.symbol),
+                key=lambda i: (
+                    not self.vocabulary.is_adjective(i.feature.symbol, 0),
+                    i.feature.symbol,
+                ),
             )
         )
 
@@ -128,8 +130,10 @@ class Describer:
         if not remaining.any():
             chosen = _without_redundant(chosen, distractors)
         atoms: list[Atom] = [TypeAtom(type_name)]
-        atoms.extend(RelationAtom(a.feature.symbol, 0, (ObjectTerm(a.values[code][0]),))
-                     for a, code, _ in chosen)
+        atoms.extend(
+            RelationAtom(a.feature.symbol, 0, (ObjectTerm(a.values[code][0]),))
+            for a, code, _ in chosen
+        )
         return Reference(tuple(atoms))
 
     def presentable(self, atom: Atom) -> Atom:
@@ -168,14 +172,18 @@ class Describer:
         for attribute in self._attributes:
             codes = np.unique(attribute.single_value[members])
             if codes.size == 1 and codes[0] >= 0:
-                atoms.append(RelationAtom(attribute.feature.symbol, 0,
-                                          (ObjectTerm(attribute.values[int(codes[0])][0]),)))
+                atoms.append(
+                    RelationAtom(
+                        attribute.feature.symbol,
+                        0,
+                        (ObjectTerm(attribute.values[int(codes[0])][0]),),
+                    )
+                )
         return Reference(tuple(atoms))
 
     # --- references --------------------------------------------------------------------
 
-    def reference(self, reference: Reference, count: int,
-                  objects: np.ndarray | None = None) -> str:
+    def reference(self, reference: Reference, count: int, objects: np.ndarray | None = None) -> str:
         """A noun phrase for a reference denoting ``count`` objects ("the red cup",
         "a glass with water"); a lone identity atom reads as the object's words. With
         ``objects`` (the mask it denotes), the noun is their most specific common type,
@@ -188,8 +196,9 @@ class Describer:
         if objects is not None and objects.any():
             type_name = self.world.most_specific_type(objects)
         rest = [a for a in atoms if not isinstance(a, TypeAtom)]
-        return article(self._noun_phrase(type_name, rest, self.vocabulary.nesting),
-                       unique=count == 1)
+        return article(
+            self._noun_phrase(type_name, rest, self.vocabulary.nesting), unique=count == 1
+        )
 
     def _noun_phrase(self, type_name: str | None, atoms: Sequence[Atom], depth: int) -> str:
         noun = self.vocabulary.noun(type_name) if type_name else "thing"
@@ -203,8 +212,9 @@ class Describer:
             atoms = [a for a in atoms if not isinstance(a, NotAtom)]
         for atom in atoms:
             text = self.atom(atom, depth)
-            if (isinstance(atom, RelationAtom)
-                    and self.vocabulary.is_adjective(atom.symbol, atom.position)):
+            if isinstance(atom, RelationAtom) and self.vocabulary.is_adjective(
+                atom.symbol, atom.position
+            ):
                 before.append(text)
             else:
                 after.append(text)
@@ -237,14 +247,15 @@ class Describer:
 
     def _relation(self, symbol: str, position: int, args: tuple[Term, ...], depth: int) -> str:
         arity = len(args) + 1
-        template = self.vocabulary.phrase(
-            symbol, position, arity, self.world.is_function(symbol)
-        )
+        template = self.vocabulary.phrase(symbol, position, arity, self.world.is_function(symbol))
         slots: list[Term | None] = list(args)
         slots.insert(position, None)  # x itself: no phrase names its own position
         return _PLACEHOLDER.sub(
-            lambda m: self._term(slots[int(m.group(1))], depth)
-            if int(m.group(1)) < len(slots) else m.group(0),
+            lambda m: (
+                self._term(slots[int(m.group(1))], depth)
+                if int(m.group(1)) < len(slots)
+                else m.group(0)
+            ),
             template,
         )
 
@@ -266,9 +277,9 @@ class Describer:
         return self.atom(atom)
 
 
-
-def _without_redundant(chosen: list[tuple[FeatureIndex, int, np.ndarray]],
-                       distractors: np.ndarray) -> list[tuple[FeatureIndex, int, np.ndarray]]:
+def _without_redundant(
+    chosen: list[tuple[FeatureIndex, int, np.ndarray]], distractors: np.ndarray
+) -> list[tuple[FeatureIndex, int, np.ndarray]]:
     """Drop attributes the others make unnecessary, least preferred first, while the rest
     still rules out every distractor (so no attribute of the result can be left out)."""
     kept = list(chosen)
@@ -280,4 +291,3 @@ def _without_redundant(chosen: list[tuple[FeatureIndex, int, np.ndarray]],
         if not remaining.any():
             kept = rest
     return kept
-

@@ -166,8 +166,9 @@ class FeatureIndex:
         world does not know (built once)."""
         cached = self.__dict__.get("_value_objects")
         if cached is None:
-            cached = np.array([index.get(v[0], -1) if len(v) == 1 else -1 for v in self.values],
-                              dtype=np.int64).reshape(len(self.values))
+            cached = np.array(
+                [index.get(v[0], -1) if len(v) == 1 else -1 for v in self.values], dtype=np.int64
+            ).reshape(len(self.values))
             cached.setflags(write=False)
             self.__dict__["_value_objects"] = cached
         return cached
@@ -271,9 +272,7 @@ class World:
         full = [t for t in self.type_names if counts[t] == total]
         full_set = set(full)
         minimal = [
-            t
-            for t in full
-            if not any(d in full_set and d != t for d in self._descendants(t))
+            t for t in full if not any(d in full_set and d != t for d in self._descendants(t))
         ]
         return min(minimal, key=lambda t: (self.type_size(t), t))
 
@@ -329,8 +328,15 @@ class World:
         functional = bool(np.unique(subjects).size == subjects.size)
         for array in (subjects, codes):
             array.setflags(write=False)
-        return FeatureIndex(Feature(symbol, position), table.shape[1], subjects, codes, values,
-                            functional, _frozen_mask(holders))
+        return FeatureIndex(
+            Feature(symbol, position),
+            table.shape[1],
+            subjects,
+            codes,
+            values,
+            functional,
+            _frozen_mask(holders),
+        )
 
     def is_function(self, symbol: str) -> bool:
         return self.domain.is_function(symbol)

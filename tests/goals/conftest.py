@@ -39,4 +39,3 @@ def world(problem: Problem) -> World:
 @pytest.fixture
 def session(problem: Problem, vocabulary: Vocabulary) -> GoalMenu:
     return GoalMenu(problem, vocabulary=vocabulary)
-

@@ -12,8 +12,15 @@ from services.cli.main import main
 
 from .conftest import MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY
 
-BASE = ["menu", "--domain", str(MINI_DOMAIN), "--problem", str(MINI_PROBLEM),
-        "--vocabulary", str(MINI_VOCABULARY)]
+BASE = [
+    "menu",
+    "--domain",
+    str(MINI_DOMAIN),
+    "--problem",
+    str(MINI_PROBLEM),
+    "--vocabulary",
+    str(MINI_VOCABULARY),
+]
 
 
 def run_json(capsys: pytest.CaptureFixture[str], *choices: str) -> tuple[int, list[dict], str]:
@@ -29,9 +36,14 @@ def test_one_json_line_per_menu_state(capsys: pytest.CaptureFixture[str]) -> Non
     assert [r["chosen"] for r in records] == [None, "grasp", "with water", "on the table"]
     assert [e["label"] for e in records[0]["entries"]] == ["approach", "drop", "grasp", "move"]
     water = records[1]["entries"][1]
-    assert water == {"index": 1, "kind": "refine", "label": "with water",
-                     "formula": "transportable(x) ∧ contains(x, water)",
-                     "words": "a cup with water", "objects": ["cup1", "cup3"]}
+    assert water == {
+        "index": 1,
+        "kind": "refine",
+        "label": "with water",
+        "formula": "transportable(x) ∧ contains(x, water)",
+        "words": "a cup with water",
+        "objects": ["cup1", "cup3"],
+    }
     assert "goal" not in records[2]
     goal = records[3]["goal"]
     assert records[3]["complete"]
@@ -46,7 +58,8 @@ def test_choices_by_index(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_bad_choice_exits_2_naming_the_choice_and_entries(
-        capsys: pytest.CaptureFixture[str]) -> None:
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     code, records, err = run_json(capsys, "grasp", "teleport")
     assert code == 2
     assert len(records) == 2  # the states before the bad choice
@@ -54,13 +67,30 @@ def test_bad_choice_exits_2_naming_the_choice_and_entries(
 
 
 def test_default_vocabulary_for_a_domain_without_one(capsys: pytest.CaptureFixture[str]) -> None:
-    code = main(["menu", "--domain", str(MINI_DOMAIN), "--problem", str(MINI_PROBLEM),
-                 "--choose", "grasp", "--json"])
+    code = main(
+        [
+            "menu",
+            "--domain",
+            str(MINI_DOMAIN),
+            "--problem",
+            str(MINI_PROBLEM),
+            "--choose",
+            "grasp",
+            "--json",
+        ]
+    )
     records = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert code == 0
     # Every object is named by its PDDL name, so the few candidates are simply listed.
     assert [e["label"] for e in records[1]["entries"]] == [
-        "bottle1", "cup1", "cup2", "cup3", "rose", "any", "back"]
+        "bottle1",
+        "cup1",
+        "cup2",
+        "cup3",
+        "rose",
+        "any",
+        "back",
+    ]
 
 
 def test_interactive_session_reaches_a_goal() -> None:
@@ -94,13 +124,15 @@ GOLDEN = MINI_DOMAIN.parent / "golden"
     ("golden", "choices"),
     [("drop-juice-bottle.jsonl", ["drop", "with juice", "bottle", "0"])],
 )
-def test_scripted_session_matches_golden(capsys: pytest.CaptureFixture[str], golden: str,
-                                         choices: list[str]) -> None:
+def test_scripted_session_matches_golden(
+    capsys: pytest.CaptureFixture[str], golden: str, choices: list[str]
+) -> None:
     """Golden JSON lines, checked by hand: drop's robot is filled in, the things split by
     content (juice, water, other), the juice pair by type, the furniture by name; the goal
     is drop's effects for bottle1 on the shelf. Regenerate with the same command line."""
     code, records, _ = run_json(capsys, *choices)
     assert code == 0
-    expected = [json.loads(line)
-                for line in (GOLDEN / golden).read_text(encoding="utf-8").splitlines()]
+    expected = [
+        json.loads(line) for line in (GOLDEN / golden).read_text(encoding="utf-8").splitlines()
+    ]
     assert records == expected

@@ -55,11 +55,15 @@ def test_golden_grasp_menu(session: GoalMenu) -> None:
         ("back", "back", "", ()),
     ]
     assert [e.words for e in menu.entries[:3]] == [
-        "a vessel with juice", "a cup with water", "the flower without contains"]
+        "a vessel with juice",
+        "a cup with water",
+        "the flower without contains",
+    ]
 
 
 def test_single_candidates_are_filled_and_unmentioned_parameters_left_open(
-        session: GoalMenu) -> None:
+    session: GoalMenu,
+) -> None:
     session.choose("grasp")
     robot, thing = session.arguments  # later parameters are opened when reached
     assert robot.settled is Settled.AUTO and robot.candidates.names() == ("robby",)
@@ -73,8 +77,11 @@ def test_refinement_until_unique_gives_the_goal(session: GoalMenu) -> None:
     session.choose("grasp")
     session.choose("with water")
     assert objects_by_label(session) == {
-        "on the shelf": ("cup3",), "on the table": ("cup1",),
-        "any": ("cup1", "cup3"), "back": ()}
+        "on the shelf": ("cup3",),
+        "on the table": ("cup1",),
+        "any": ("cup1", "cup3"),
+        "back": (),
+    }
     session.choose("on the table")
     assert session.is_complete
     goal = session.goal()
@@ -93,8 +100,7 @@ def test_other_takes_the_objects_lacking_the_attribute(session: GoalMenu) -> Non
     assert session.goal().arguments[1].objects == ("rose",)
 
 
-def test_any_accepts_the_whole_set_and_leaves_the_choice_to_the_planner(
-        session: GoalMenu) -> None:
+def test_any_accepts_the_whole_set_and_leaves_the_choice_to_the_planner(session: GoalMenu) -> None:
     session.choose("grasp")
     session.any()
     assert session.is_complete
@@ -109,10 +115,13 @@ def test_a_proper_subset_is_compiled_with_a_choice_predicate(session: GoalMenu) 
     session.choose("with water")
     session.choose("a")
     goal = session.goal()
-    assert goal.pddl == ("(exists (?t - transportable) "
-                         "(and (choice-grasp-t ?t) (= (position ?t) robby)))")
-    assert [str(f) for f in goal.compiled.facts] == ["(choice-grasp-t cup1)",
-                                                      "(choice-grasp-t cup3)"]
+    assert goal.pddl == (
+        "(exists (?t - transportable) (and (choice-grasp-t ?t) (= (position ?t) robby)))"
+    )
+    assert [str(f) for f in goal.compiled.facts] == [
+        "(choice-grasp-t cup1)",
+        "(choice-grasp-t cup3)",
+    ]
     assert goal.task(session.problem).problem_text.count("choice-grasp-t") >= 3
 
 
@@ -163,19 +172,20 @@ def test_sessions_are_deterministic(problem: Problem, vocabulary: Vocabulary) ->
     assert walk() == walk()
 
 
-def test_typed_reachability_ignores_preconditions(problem: Problem,
-                                                  vocabulary: Vocabulary) -> None:
+def test_typed_reachability_ignores_preconditions(problem: Problem, vocabulary: Vocabulary) -> None:
     state = State(f for f in problem.init if f.predicate != "position")
-    session = GoalMenu(problem, state, vocabulary=vocabulary,
-                       reachability=TypedReachability(problem))
+    session = GoalMenu(
+        problem, state, vocabulary=vocabulary, reachability=TypedReachability(problem)
+    )
     assert labels(session) == ["approach", "drop", "grasp", "move"]
 
 
 # --- rebase -------------------------------------------------------------------------------
 
 
-def test_rebase_keeps_the_chosen_objects_and_rewords_them(session: GoalMenu,
-                                                          problem: Problem) -> None:
+def test_rebase_keeps_the_chosen_objects_and_rewords_them(
+    session: GoalMenu, problem: Problem
+) -> None:
     session.choose("grasp")
     session.choose("with water")
     state = problem.init.set_value("contains", ("cup3",), "juice")
@@ -203,12 +213,14 @@ def test_rebase_reports_narrowed_choices(session: GoalMenu, problem: Problem) ->
     assert session.goal().arguments[1].objects == ("cup1",)
 
 
-def test_rebase_reports_impossible_choices_and_refines_afresh(session: GoalMenu,
-                                                              problem: Problem) -> None:
+def test_rebase_reports_impossible_choices_and_refines_afresh(
+    session: GoalMenu, problem: Problem
+) -> None:
     session.choose("grasp")
     session.choose("with water")
-    state = State(f for f in problem.init
-                  if not (f.predicate == "position" and f.args[0] in ("cup1", "cup3")))
+    state = State(
+        f for f in problem.init if not (f.predicate == "position" and f.args[0] in ("cup1", "cup3"))
+    )
     report = session.rebase(state)
     assert report.outcomes == (ChoiceImpossible("?t", ("cup1", "cup3")),)
     assert not report.ok
@@ -223,8 +235,7 @@ def test_rebase_drops_an_action_without_instances(session: GoalMenu, problem: Pr
     assert session.depth == 0
 
 
-def test_rebase_of_a_complete_goal_keeps_it_complete(session: GoalMenu,
-                                                     problem: Problem) -> None:
+def test_rebase_of_a_complete_goal_keeps_it_complete(session: GoalMenu, problem: Problem) -> None:
     session.choose("grasp")
     session.choose("with water")
     session.choose("on the table")

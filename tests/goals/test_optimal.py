@@ -34,8 +34,9 @@ def grasp(thing: list[str] | None) -> Target:
         (None, 2, 2),  # action, any
     ],
 )
-def test_goal_steps_by_hand(session: GoalMenu, thing: list[str] | None, greedy: int,
-                            optimal: int) -> None:
+def test_goal_steps_by_hand(
+    session: GoalMenu, thing: list[str] | None, greedy: int, optimal: int
+) -> None:
     assert greedy_steps(session, grasp(thing)).steps == greedy
     assert optimal_steps(session, grasp(thing)).steps == optimal
 
@@ -60,8 +61,12 @@ def test_unreachable_targets(session: GoalMenu) -> None:
 
 def test_argument_search_returns_the_final_set(session: GoalMenu) -> None:
     world = session.world
-    found = argument_steps(session.partitioner, world.of_type("transportable").mask,
-                           world.objects(["cup2"]).mask, greedy=True)
+    found = argument_steps(
+        session.partitioner,
+        world.of_type("transportable").mask,
+        world.objects(["cup2"]).mask,
+        greedy=True,
+    )
     assert found is not None
     steps, final = found
     assert steps == 2 and world.wrap(final).names() == ("cup2",)
@@ -77,11 +82,15 @@ def test_mean_tree_steps_by_hand(session: GoalMenu) -> None:
 
 def test_optimal_tree_never_loses_to_greedy(session: GoalMenu) -> None:
     world = session.world
-    for names in (["cup1", "cup2", "cup3"], ["bottle1", "cup1", "rose"],
-                  ["bottle1", "cup1", "cup2", "cup3", "rose"]):
+    for names in (
+        ["cup1", "cup2", "cup3"],
+        ["bottle1", "cup1", "rose"],
+        ["bottle1", "cup1", "cup2", "cup3", "rose"],
+    ):
         mask = world.objects(names).mask
-        assert (mean_tree_steps(session.partitioner, mask, greedy=False)
-                <= mean_tree_steps(session.partitioner, mask, greedy=True))
+        assert mean_tree_steps(session.partitioner, mask, greedy=False) <= mean_tree_steps(
+            session.partitioner, mask, greedy=True
+        )
 
 
 def test_tree_depths_per_target(session: GoalMenu) -> None:

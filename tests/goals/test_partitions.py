@@ -45,7 +45,11 @@ def test_scores_of_every_partition(world: World) -> None:
     # The highest entropy wins; colour and type tie and the tie goes to the type
     # (same number of entries; kind order puts types before relations).
     assert [o.key for o in options] == [
-        "contains@0", "type:transportable", "colored@0", "position@0"]
+        "contains@0",
+        "type:transportable",
+        "colored@0",
+        "position@0",
+    ]
 
 
 def test_materialized_entries_and_other(world: World) -> None:
@@ -111,8 +115,9 @@ def test_nested_partition_groups_too_many_values(domain: Domain) -> None:
     best = partitioner.best(cups)
     assert best is not None and best.kind is Kind.NESTED and best.key == "position@0/in@0"
     partition = partitioner.materialize(best, cups)
-    formulas = {format_atom(part.atom, 0): world.wrap(part.mask).names()
-                for part in partition.parts}
+    formulas = {
+        format_atom(part.atom, 0): world.wrap(part.mask).names() for part in partition.parts
+    }
     assert formulas == {
         "position(x, y) ∧ furniture(y) ∧ in(y, kitchen)": ("c1",),
         "position(x, y) ∧ furniture(y) ∧ in(y, pantry)": ("c2", "c3", "c4"),
@@ -133,4 +138,6 @@ def test_non_functional_features_score_what_they_tell_apart(world: World) -> Non
     partition = partitioner.materialize(holding, furniture)
     # One entry per distinct set of objects: cup2 and the rose add nothing to cup1.
     assert [(format_atom(p.atom, 0), world.wrap(p.mask).names()) for p in partition.parts] == [
-        ("position(bottle1, x)", ("shelf",)), ("position(cup1, x)", ("table",))]
+        ("position(bottle1, x)", ("shelf",)),
+        ("position(cup1, x)", ("table",)),
+    ]

@@ -75,8 +75,11 @@ def walk(problem: Problem, seed: int, steps: int) -> list[tuple]:
 
 
 @settings(max_examples=15, deadline=None)
-@given(objects=st.sampled_from([10, 25, 40]), world_seed=st.integers(0, 3),
-       walk_seed=st.integers(0, 10_000))
+@given(
+    objects=st.sampled_from([10, 25, 40]),
+    world_seed=st.integers(0, 3),
+    walk_seed=st.integers(0, 10_000),
+)
 def test_random_walks_keep_the_invariants(objects: int, world_seed: int, walk_seed: int) -> None:
     problem = world(objects, world_seed)
     assert walk(problem, walk_seed, 8) == walk(problem, walk_seed, 8)
@@ -90,8 +93,10 @@ def test_optimal_never_exceeds_greedy(world_seed: int, pick: int) -> None:
     session = GoalMenu(problem, vocabulary=vocabulary)
     things = sorted(problem.objects_of_type("transportable"))
     tables = sorted(problem.objects_of_type("furniture"))
-    target = Target("drop", {"r": ["omnirob"], "t": [things[pick % len(things)]],
-                             "f": [tables[pick % len(tables)]]})
+    target = Target(
+        "drop",
+        {"r": ["omnirob"], "t": [things[pick % len(things)]], "f": [tables[pick % len(tables)]]},
+    )
     greedy = greedy_steps(session, target).steps
     optimal = optimal_steps(session, target).steps
     assert greedy is not None and optimal is not None

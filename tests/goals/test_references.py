@@ -82,8 +82,9 @@ def test_empty_reference_is_true_of_everything(world: World) -> None:
 
 
 def test_refining_the_type_replaces_it(world: World) -> None:
-    reference = Reference((TypeAtom("transportable"),
-                           RelationAtom("contains", 0, (ObjectTerm("water"),))))
+    reference = Reference(
+        (TypeAtom("transportable"), RelationAtom("contains", 0, (ObjectTerm("water"),)))
+    )
     assert reference.with_type("cup").formula() == "cup(x) ∧ contains(x, water)"
 
 

@@ -34,15 +34,22 @@ def load_text(tmp_path: Path, text: str, domain: Domain | None = None) -> Vocabu
         ("[objects.me]\nname = 'me'\n", "objects.me.name", "unknown key"),
         ("[objects.me]\n", "objects.me", "missing 'words'"),
         ("[symbols.smell]\nphrases = ['x', 'y']\n", "symbols.smell", "no predicate or function"),
-        ("[symbols.position]\nphrases = ['on {1}']\n", "symbols.position.phrases",
-         "one phrase per argument position (2)"),
-        ("[symbols.position]\nphrases = ['on {0}', 'x']\n", "symbols.position.phrases[0]",
-         "not another argument position"),
+        (
+            "[symbols.position]\nphrases = ['on {1}']\n",
+            "symbols.position.phrases",
+            "one phrase per argument position (2)",
+        ),
+        (
+            "[symbols.position]\nphrases = ['on {0}', 'x']\n",
+            "symbols.position.phrases[0]",
+            "not another argument position",
+        ),
         ("[symbols.colored]\nadjective = 'yes'\n", "symbols.colored.adjective", "expected bool"),
     ],
 )
-def test_errors_name_file_and_key(tmp_path: Path, domain: Domain, text: str, key: str,
-                                  message: str) -> None:
+def test_errors_name_file_and_key(
+    tmp_path: Path, domain: Domain, text: str, key: str, message: str
+) -> None:
     with pytest.raises(VocabularyError) as error:
         load_text(tmp_path, text, domain)
     assert error.value.key == key

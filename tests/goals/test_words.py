@@ -20,13 +20,13 @@ def test_named_objects_read_as_their_words(world: World, vocabulary: Vocabulary)
     assert words.describe("robby") == "the robot"
 
 
-def test_a_type_alone_is_enough_for_the_only_bottle(world: World,
-                                                    vocabulary: Vocabulary) -> None:
+def test_a_type_alone_is_enough_for_the_only_bottle(world: World, vocabulary: Vocabulary) -> None:
     assert describer(world, vocabulary).describe("bottle1") == "the bottle"
 
 
 def test_descriptions_drop_attributes_the_others_make_unnecessary(
-        world: World, vocabulary: Vocabulary) -> None:
+    world: World, vocabulary: Vocabulary
+) -> None:
     words = describer(world, vocabulary)
     # cup3 is the only cup on the shelf: its colour (preferred, tried first) does not
     # single it out and the position alone does, so the colour is dropped.
@@ -36,16 +36,18 @@ def test_descriptions_drop_attributes_the_others_make_unnecessary(
     assert words.describe("cup1") == "the red cup on the table"
 
 
-def test_object_reference_is_the_description_as_a_formula(world: World,
-                                                          vocabulary: Vocabulary) -> None:
+def test_object_reference_is_the_description_as_a_formula(
+    world: World, vocabulary: Vocabulary
+) -> None:
     words = describer(world, vocabulary)
     reference = words.object_reference(world.index["cup1"])
     assert reference.formula() == "cup(x) ∧ colored(x, red) ∧ position(x, table)"
     assert reference.denote(world).names() == ("cup1",)
 
 
-def test_presentable_nests_a_reference_for_unnamed_values(world: World,
-                                                          vocabulary: Vocabulary) -> None:
+def test_presentable_nests_a_reference_for_unnamed_values(
+    world: World, vocabulary: Vocabulary
+) -> None:
     words = describer(world, vocabulary)
     atom = RelationAtom("position", 1, (ObjectTerm("cup3"),))  # the base holding cup3
     nested = words.presentable(atom)
@@ -53,8 +55,7 @@ def test_presentable_nests_a_reference_for_unnamed_values(world: World,
     assert words.label(nested) == "holding the cup on the shelf"
 
 
-def test_reference_words_use_adjectives_and_articles(world: World,
-                                                     vocabulary: Vocabulary) -> None:
+def test_reference_words_use_adjectives_and_articles(world: World, vocabulary: Vocabulary) -> None:
     words = describer(world, vocabulary)
     red_cups = Reference((TypeAtom("cup"), RelationAtom("colored", 0, (ObjectTerm("red"),))))
     assert words.reference(red_cups, 2) == "a red cup"

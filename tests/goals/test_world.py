@@ -18,14 +18,16 @@ def test_fluent_subject_position_is_functional_and_value_position_is_not(world: 
     table = value.value_code(("cup1",))
     assert table is not None
     assert world.wrap(subject.having(subject.value_code(("table",)))).names() == (
-        "cup1", "cup2", "rose")
+        "cup1",
+        "cup2",
+        "rose",
+    )
 
 
 def test_counts_are_per_value_over_the_candidates(world: World) -> None:
     index = world.features[Feature("contains", 0)]
     counts = index.counts(world.of_type("cup").mask)
-    assert dict(zip(index.values, counts.tolist(), strict=True)) == {
-        ("juice",): 1, ("water",): 2}
+    assert dict(zip(index.values, counts.tolist(), strict=True)) == {("juice",): 1, ("water",): 2}
 
 
 def test_most_specific_type_with_two_parents_prefers_the_smaller_type(world: World) -> None:

@@ -108,14 +108,16 @@ def test_garbage_on_every_kb_key_changes_nothing(rig: Rig) -> None:
 
 def test_updates_while_a_skill_runs_are_expected_if_it_predicts_them(rig: Rig) -> None:
     args = ("omnirob", "shelf-left", "pantry")
-    started = SkillEvent(skill_id="k1", status=SkillStatus.STARTED, step=1, action="approach",
-                         args=args)
+    started = SkillEvent(
+        skill_id="k1", status=SkillStatus.STARTED, step=1, action="approach", args=args
+    )
     rig.client.publish(SIM_SKILL_EVENTS, started)
     at_shelf = Fact(predicate="at", args=("omnirob", "shelf-left"))
 
     # The in-memory bus delivers to the kb in order: the event is handled first.
-    delta = rig.client.request(KB_UPDATE, StateUpdate(add=(at_shelf,), cause=DeltaCause.SKILL,
-                                                      skill_id="k1"))
+    delta = rig.client.request(
+        KB_UPDATE, StateUpdate(add=(at_shelf,), cause=DeltaCause.SKILL, skill_id="k1")
+    )
     assert delta.cause == DeltaCause.SKILL and delta.expected and delta.skill_id == "k1"
     moved = rig.client.request(KB_UPDATE, StateUpdate(add=(CUP_RIGHT,)))
     assert not moved.expected, "a person moving the cup is no effect of the approach"
