@@ -10,8 +10,8 @@
 Rules:
 - SIGTERM and SIGINT set `ctx.stop`; `main` returns; the bus closes (undeclaring every
   callback first, which a Zenoh session needs to exit).
-- A process never hangs at exit: if it is still alive `EXIT_GRACE_S` after a stop signal,
-  it ends itself with `os._exit`.
+- A process never hangs at exit: if it is still alive `EXIT_GRACE_S` after a stop signal
+  (or after `main` returned), the kernel ends it (SIGALRM, default action).
 - A service dies with its supervisor: on Linux the kernel sends SIGTERM when the parent
   dies (PR_SET_PDEATHSIG); a parent that died before that was set is caught by comparing
   the parent pid with $REFPLAN_SUPERVISOR_PID.
@@ -107,9 +107,11 @@ def die_with_parent() -> None:
 
 
 def _arm_exit_deadline() -> None:
-    timer = threading.Timer(EXIT_GRACE_S, lambda: os._exit(1))
-    timer.daemon = True
-    timer.start()
+    """End the process `EXIT_GRACE_S` from now whatever it is doing. SIGALRM's default
+    action is done by the kernel: it works even while a native call holds the GIL (as
+    closing a Zenoh session whose router is gone can). Re-arming keeps the first alarm."""
+    if signal.getitimer(signal.ITIMER_REAL)[0] == 0:
+        signal.setitimer(signal.ITIMER_REAL, EXIT_GRACE_S)
 
 
 def configure_logging(service: str) -> None:

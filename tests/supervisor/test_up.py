@@ -72,11 +72,30 @@ def test_no_orphans_after_the_supervisor_is_killed(up: Up) -> None:
     pids = [s["pid"] for s in up.services().values()]
     up.process.kill()
     up.process.wait()
-    wait_for(
-        lambda: not any(alive(pid) for pid in pids),
-        5,
-        "every service to exit after the supervisor's SIGKILL",
-    )
+    try:
+        wait_for(
+            lambda: not any(alive(pid) for pid in pids),
+            5,
+            "every service to exit after the supervisor's SIGKILL",
+        )
+    except AssertionError as error:
+        raise AssertionError(f"{error}: {describe(pids)}") from None
+
+
+def describe(pids: list[int]) -> str:
+    """Each process's state and signal masks, to tell why it did not exit."""
+    parts = []
+    for pid in pids:
+        try:
+            status = Path(f"/proc/{pid}/status").read_text().splitlines()
+        except OSError:
+            parts.append(f"{pid}: gone")
+            continue
+        wanted = ("State", "PPid", "SigBlk", "SigIgn", "SigCgt", "SigPnd", "ShdPnd")
+        parts.append(
+            f"{pid}: " + ", ".join(line for line in status if line.split(":")[0] in wanted)
+        )
+    return "; ".join(parts)
 
 
 def test_a_service_that_cannot_start_fails_start_up_with_its_name(tmp_path: Path) -> None:
