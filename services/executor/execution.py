@@ -37,9 +37,9 @@ from schemas.execution import (
 )
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.skills import SkillEvent, SkillStatus
-from schemas.world import Fact as WireFact
 from services.goals.resolve import ResolvedGoal
-from services.pddl import Fact, PddlError, Problem, State
+from services.kb.client import from_wire
+from services.pddl import PddlError, Problem, State
 from services.pddl.semantics import effects, is_applicable
 
 DEFAULT_MAX_REPLANS = 10
@@ -68,10 +68,6 @@ class Phase(enum.Enum):
     PLANNING = "planning"  # waiting for a plan reply
     STEPPING = "stepping"  # a plan is in hand; a skill may be running
     DONE = "done"
-
-
-def facts_of(step_facts: tuple[WireFact, ...]) -> frozenset[Fact]:
-    return frozenset(Fact(f.predicate, tuple(f.args)) for f in step_facts)
 
 
 def plan_reaches_goal(
@@ -237,7 +233,7 @@ class Execution:
         assert self.plan is not None
         step = self.plan.steps[self.index]
         facts = self.state.facts
-        return facts_of(step.adds) <= facts and not (facts_of(step.deletes) & facts)
+        return from_wire(step.adds) <= facts and not (from_wire(step.deletes) & facts)
 
     def _step_done(self) -> list[Command]:
         assert self.plan is not None

@@ -24,7 +24,7 @@ from schemas.execution import (
     GoalFailed,
     SubmitGoal,
 )
-from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
+from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest, PlanStep
 from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall, SkillEvent
 from schemas.world import KB_DELTA, WorldDelta
 from services.executor.execution import CallSkill, Command, Emit, Execution, Phase, RequestPlan
@@ -197,12 +197,12 @@ class ExecutorService:
             return execution.on_plan_error(PlanOutcome.ERROR, f"the planner failed: {detail}")
         return execution.on_plan(reply)
 
-    def _call_skill(self, execution: Execution, skill_id: str, step: object) -> list[Command]:
+    def _call_skill(self, execution: Execution, skill_id: str, step: PlanStep) -> list[Command]:
         call = SkillCall(
             stamp_ns=self.bus.handling_stamp_ns,
             skill_id=skill_id,
             action=step.action,
-            args=step.args,  # type: ignore[attr-defined]
+            args=step.args,
             plan_id=execution.plan.plan_id if execution.plan else "",
             goal_id=execution.goal_id,
         )

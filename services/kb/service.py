@@ -4,6 +4,7 @@ skill events in; deltas and states out)."""
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable
 
 from schemas.errors import ErrorCode
 from schemas.perception import PERCEPTION_OBJECTS, ObjectObservations
@@ -19,7 +20,7 @@ from schemas.world import (
     WorldDelta,
     WorldState,
 )
-from schemas.world import Fact as WireFact
+from services.kb.client import from_wire, to_wire
 from services.kb.journal import Journal
 from services.kb.knowledge import Change, KbError, KnowledgeBase
 from services.kb.regions import PlacementTracker, RegionMap
@@ -27,14 +28,6 @@ from services.pddl import Fact, State
 from services.runtime.bus import Bus, ServiceError
 
 log = logging.getLogger("refplan.kb")
-
-
-def to_wire(facts: frozenset[Fact] | list[Fact]) -> tuple[WireFact, ...]:
-    return tuple(WireFact(predicate=f.predicate, args=f.args) for f in sorted(facts))
-
-
-def from_wire(facts: tuple[WireFact, ...]) -> list[Fact]:
-    return [Fact(f.predicate, tuple(f.args)) for f in facts]
 
 
 class KbService:
@@ -142,9 +135,11 @@ class KbService:
                 )
 
     # -- outputs -------------------------------------------------------------------------
-    def _apply(self, add: object, remove: object, cause: DeltaCause, source: str) -> None:
+    def _apply(
+        self, add: Iterable[Fact], remove: Iterable[Fact], cause: DeltaCause, source: str
+    ) -> None:
         try:
-            change = self.kb.apply(add, remove)  # type: ignore[arg-type]
+            change = self.kb.apply(add, remove)
         except KbError as error:
             log.warning("%s change rejected: %s", cause.value, error)
             return

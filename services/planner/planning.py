@@ -18,9 +18,9 @@ import msgspec
 
 from schemas.goals import Goal
 from schemas.plans import PlanOutcome, PlanStep
-from schemas.world import Fact as WireFact
 from services.goals.resolve import InvalidGoal, resolve_goal
-from services.pddl import Fact, PddlError, Problem, State
+from services.kb.client import to_wire
+from services.pddl import PddlError, Problem, State
 from services.pddl.compile import compile_task
 from services.pddl.fast_downward import DEFAULT_SEARCH, run_fast_downward
 from services.pddl.semantics import effects
@@ -50,13 +50,9 @@ def expected_steps(
     steps = []
     for name, args in plan:
         adds, deletes = effects(problem.domain.actions[name], args, state, problem)
-        steps.append(PlanStep(action=name, args=args, adds=_wire(adds), deletes=_wire(deletes)))
+        steps.append(PlanStep(action=name, args=args, adds=to_wire(adds), deletes=to_wire(deletes)))
         state = state.apply(adds, deletes)
     return tuple(steps)
-
-
-def _wire(facts: frozenset[Fact]) -> tuple[WireFact, ...]:
-    return tuple(WireFact(predicate=f.predicate, args=f.args) for f in sorted(facts))
 
 
 _LIBRARY_OUTCOMES = {

@@ -16,16 +16,11 @@ from schemas.disturb import SIM_DISTURB, Disturbance, DisturbanceAccepted
 from schemas.errors import ErrorCode
 from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillAccepted, SkillCall, SkillEvent
 from schemas.world import KB_DELTA, KB_UPDATE, DeltaCause, StateUpdate, WorldDelta
-from schemas.world import Fact as WireFact
-from services.kb.client import WorldMirror
+from services.kb.client import WorldMirror, to_wire
 from services.runtime.bus import Bus, RequestError, ServiceError
 from services.skills.symbolic import Output, SkillRefused, SkillUpdate, SymbolicRobot, WorldChange
 
 log = logging.getLogger("refplan.skills")
-
-
-def _wire(facts: frozenset) -> tuple[WireFact, ...]:  # type: ignore[type-arg]
-    return tuple(WireFact(predicate=f.predicate, args=f.args) for f in sorted(facts))
 
 
 class SkillServer:
@@ -87,7 +82,7 @@ class SkillServer:
                     self._update(
                         StateUpdate(
                             stamp_ns=self.stamp_ns,
-                            add=_wire(add),
+                            add=to_wire(add),
                             cause=DeltaCause.UPDATE,
                             source=f"disturbance {name}",
                         )
@@ -97,8 +92,8 @@ class SkillServer:
                         self._update(
                             StateUpdate(
                                 stamp_ns=self.stamp_ns,
-                                add=_wire(output.add),
-                                remove=_wire(output.remove),
+                                add=to_wire(output.add),
+                                remove=to_wire(output.remove),
                                 cause=DeltaCause.SKILL,
                                 skill_id=output.skill_id,
                                 source="skills",
