@@ -43,7 +43,7 @@ Whole goals
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterator, Mapping
+from collections.abc import Callable, Collection, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 from weakref import WeakKeyDictionary
@@ -53,7 +53,7 @@ import numpy as np
 from services.goals.goal import effect_parameters
 from services.goals.menu import GoalMenu
 from services.goals.partitions import Partitioner
-from services.goals.world import Mask
+from services.goals.world import Mask, ObjectSet
 
 
 class TargetLike(Protocol):
@@ -171,6 +171,30 @@ class _ArgumentSearch:
 
 
 def _goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool) -> StepCount:
+    def refine(name: str, candidates: ObjectSet, wanted: frozenset[str] | None) -> Stepped:
+        accepted = None if wanted is None else menu.world.objects(wanted).mask
+        found = argument_steps(menu.partitioner, candidates.mask, accepted, greedy)
+        if found is None:
+            return f"no acceptable {name} can be chosen"
+        steps, final = found
+        return steps, frozenset(menu.world.wrap(final).names())
+
+    return _walk_goal(menu, target, refine)
+
+
+Stepped = tuple[int, frozenset[str]] | str
+"""An argument's steps and the set its refinement ends with, or why it cannot be done."""
+
+
+def _walk_goal(
+    menu: GoalMenu,
+    target: TargetLike,
+    refine: Callable[[str, ObjectSet, frozenset[str] | None], Stepped],
+) -> StepCount:
+    """Count a target goal parameter by parameter, in menu order: choosing the action is
+    one step; a parameter the effects do not mention is left to the planner and costs
+    nothing (it only needs an accepted object to be reachable); the others cost what
+    `refine` says, and the later parameters' candidates follow from the set it ends with."""
     domain = menu.problem.domain
     if target.action not in domain.actions:
         return StepCount(None, reason=f"unknown action {target.action!r}")
@@ -185,21 +209,19 @@ def _goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool) -> StepCount:
     for index, param in enumerate(action.params):
         name = param.name.lstrip("?")
         wanted = target.arguments.get(name)
-        accepted = None if wanted is None else world.objects(wanted).mask
-        candidates = world.objects(menu.reach.candidates(target.action, index, chosen)).mask
+        candidates = world.objects(menu.reach.candidates(target.action, index, chosen))
         if param.name not in mentioned:
-            # Left open: the planner chooses, so it only has to allow an accepted object.
-            if accepted is not None and not (candidates & accepted).any():
+            if wanted is not None and not (candidates & world.objects(wanted)):
                 return StepCount(None, tuple(per_parameter), f"no accepted {name} is reachable")
             per_parameter.append((name, 0))
             continue
-        found = argument_steps(menu.partitioner, candidates, accepted, greedy)
-        if found is None:
-            return StepCount(None, tuple(per_parameter), f"no acceptable {name} can be chosen")
-        steps, final = found
+        outcome = refine(name, candidates, None if wanted is None else frozenset(wanted))
+        if isinstance(outcome, str):
+            return StepCount(None, tuple(per_parameter), outcome)
+        steps, leaf = outcome
         total += steps
         per_parameter.append((name, steps))
-        chosen[index] = frozenset(world.wrap(final).names())
+        chosen[index] = leaf
     return StepCount(total, tuple(per_parameter))
 
 
@@ -309,37 +331,16 @@ def tree_goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool = False) ->
     ``None`` (any object) costs the one ``any`` step; otherwise the shallowest accepted
     object's depth, and the later parameters' candidates follow from its leaf set.
     """
-    domain = menu.problem.domain
-    if target.action not in domain.actions:
-        return StepCount(None, reason=f"unknown action {target.action!r}")
-    if target.action not in menu.actions():
-        return StepCount(None, reason=f"action {target.action!r} has no reachable instance")
-    action = domain.actions[target.action]
-    mentioned = effect_parameters(action)
-    world = menu.world
-    chosen: list[frozenset[str] | None] = [None] * len(action.params)
-    total = 1
-    per_parameter: list[tuple[str, int]] = []
-    for index, param in enumerate(action.params):
-        name = param.name.lstrip("?")
-        wanted = target.arguments.get(name)
-        candidates = world.objects(menu.reach.candidates(target.action, index, chosen))
-        if param.name not in mentioned:
-            if wanted is not None and not (candidates & world.objects(wanted)):
-                return StepCount(None, tuple(per_parameter), f"no accepted {name} is reachable")
-            per_parameter.append((name, 0))
-            continue
+
+    def refine(name: str, candidates: ObjectSet, wanted: frozenset[str] | None) -> Stepped:
         terminal = len(candidates) <= 1 or not menu.partitioner.options(candidates.mask)
         if wanted is None:
-            steps, leaf = (0 if terminal else 1), candidates.names()
-        else:
-            tree = cached_tree_steps(menu.partitioner, candidates.mask, greedy)
-            reachable = sorted((tree.depths[o], o) for o in wanted if o in tree.depths)
-            if not reachable:
-                return StepCount(None, tuple(per_parameter), f"no accepted {name} is reachable")
-            steps, best = reachable[0]
-            leaf = tree.leaves[best]
-        total += steps
-        per_parameter.append((name, steps))
-        chosen[index] = frozenset(leaf)
-    return StepCount(total, tuple(per_parameter))
+            return (0 if terminal else 1), frozenset(candidates.names())
+        tree = cached_tree_steps(menu.partitioner, candidates.mask, greedy)
+        reachable = sorted((tree.depths[o], o) for o in wanted if o in tree.depths)
+        if not reachable:
+            return f"no accepted {name} is reachable"
+        steps, best = reachable[0]
+        return steps, frozenset(tree.leaves[best])
+
+    return _walk_goal(menu, target, refine)
