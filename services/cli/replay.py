@@ -8,7 +8,7 @@ from pathlib import Path
 
 from services.pddl import PddlError, load_domain, load_problem
 from services.recorder.errors import RecorderError
-from services.replay.decisions import describe, replay_decisions
+from services.replay.decisions import Plan, describe, replay_decisions
 
 NAME = "replay"
 HELP = "feed a recording's inputs to fresh kb, planner and executor; compare their plans"
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.json:
 
-        def plans(items: tuple) -> list:  # type: ignore[type-arg]
+        def plans(items: tuple[Plan, ...]) -> list[dict[str, object]]:
             return [
                 {
                     "goal_id": p.goal_id,

@@ -15,6 +15,7 @@ import argparse
 import queue
 import sys
 import uuid
+from collections.abc import Callable
 
 import msgspec
 
@@ -82,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _session(bus: ZenohBus, args: argparse.Namespace) -> int:
     def ask(message: object) -> MenuView:
-        return request(bus, GOALS_SESSION, message, GOALS, args.timeout)  # type: ignore[no-any-return]
+        reply: MenuView = request(bus, GOALS_SESSION, message, GOALS, args.timeout)
+        return reply
 
     def show(view: MenuView) -> None:
         print(msgspec.json.encode(view).decode() if args.json else view_text(view), flush=True)
@@ -112,7 +114,9 @@ def _session(bus: ZenohBus, args: argparse.Namespace) -> int:
         ask(MenuClose(session_id=view.session_id))
 
 
-def _interactive(view: MenuView, ask, show) -> MenuView | None:  # type: ignore[no-untyped-def]
+def _interactive(
+    view: MenuView, ask: Callable[[object], MenuView], show: Callable[[MenuView], None]
+) -> MenuView | None:
     """Prompt until the goal is complete; None if the user quits."""
     while True:
         show(view)
