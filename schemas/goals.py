@@ -47,6 +47,7 @@ class MenuView(Message, frozen=True, kw_only=True):
     complete: bool = False
     goal: Goal | None = None
     dropped: tuple[str, ...] = ()  # choices that became impossible after a world change
+    closed: bool = False  # the session's last view: it takes no more requests
 
 
 class MenuOpen(Message, frozen=True, kw_only=True, tag=True):

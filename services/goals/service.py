@@ -6,7 +6,7 @@ Rules
       session is NOT_FOUND, a choice not on the menu or a bad session id INVALID (naming
       the choice and the valid entries), a full table UNAVAILABLE.
     - Every change of a session (open, choose, back, rebase) is also published on
-      `goals/menu/<session_id>`; closing publishes nothing.
+      `goals/menu/<session_id>`; closing publishes the last view marked `closed`.
     - The world is the kb's latest `WorldState` (KB_STATE). At start the service asks
       KB_QUERY once; until the kb answers or publishes, sessions use the problem's
       initial state. The start-up answer is used only if no published state came first
@@ -123,7 +123,7 @@ class GoalsService:
                 case MenuBack(session_id=session_id):
                     view = self.table.back(session_id)
                 case MenuClose(session_id=session_id):
-                    return self.table.close(session_id)
+                    view = self.table.close(session_id)
                 case MenuSubmit(session_id=session_id, goal_id=goal_id):
                     return self._submit(self.table.view(session_id), goal_id)
                 case _:

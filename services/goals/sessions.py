@@ -25,6 +25,8 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import msgspec
+
 from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
 from services.goals.conditions import reference_condition
 from services.goals.errors import ChoiceError, GoalsError
@@ -181,10 +183,10 @@ class SessionTable:
         return self.view(session_id)
 
     def close(self, session_id: str) -> MenuView:
-        """Forget the session; its last view is returned."""
+        """Forget the session; its last view is returned, marked closed."""
         view = self.view(session_id)
         del self._sessions[session_id]
-        return view
+        return msgspec.structs.replace(view, closed=True)
 
     def _session(self, session_id: str) -> Session:
         session = self._sessions.get(session_id)

@@ -74,7 +74,9 @@ def test_open_choose_back_close_reply_and_push_the_view(rig: Rig) -> None:
     assert rig.next_push()[1] == opened
     assert rig.request(MenuOpen(session_id="mine")).session_id == "mine"
     rig.next_push()
-    assert rig.request(MenuClose(session_id="s1")) == opened
+    closed = rig.request(MenuClose(session_id="s1"))
+    assert closed == msgspec.structs.replace(opened, closed=True)
+    assert rig.next_push() == ("refplan/default/goals/menu/s1", closed), "subscribers see it"
     with pytest.raises(RequestError) as error:
         rig.request(MenuChoose(session_id="s1", entry="0"))
     assert error.value.code == ErrorCode.NOT_FOUND

@@ -110,7 +110,8 @@ def test_back_restores_the_previous_menu(table: SessionTable) -> None:
 def test_close_returns_the_last_view_and_forgets_the_session(table: SessionTable) -> None:
     table.open()
     view = table.choose("s1", "grasp")
-    assert table.close("s1") == view
+    last = table.close("s1")
+    assert last.closed and last.title == view.title and last.entries == view.entries
     assert table.session_ids == ()
     with pytest.raises(UnknownSession):
         table.choose("s1", "0")
