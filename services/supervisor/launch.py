@@ -17,6 +17,7 @@ from services.supervisor.supervisor import StartupError, Supervisor
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 RUN_ID_ENV = "REFPLAN_RUN_ID"
+ROUTER_CLOSE_GRACE_S = 3.0  # then SIGALRM's default action ends the process
 
 log = logging.getLogger("refplan.up")
 
@@ -79,5 +80,7 @@ def run_up(
             code = 1
         finally:
             supervisor.stop()
+            # Closing the router must not keep a stopped stack's supervisor alive.
+            signal.setitimer(signal.ITIMER_REAL, ROUTER_CLOSE_GRACE_S)
         say("stopped")
         return code

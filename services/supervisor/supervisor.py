@@ -190,7 +190,10 @@ class Supervisor:
         child.backoff_s = min(child.backoff_s * 2, BACKOFF_MAX_S)
 
     def stop(self) -> None:
-        """Stop every child in reverse start order: SIGTERM, then SIGKILL after the grace."""
+        """Stop every child in reverse start order: SIGTERM, and wait for it to exit before
+        the next; whatever still runs when the stack's grace period (for the whole stop)
+        is over gets SIGKILL. So stopping is ordered and bounded however many hang."""
+        deadline = time.monotonic() + self.stack.stop_grace_s
         for spec in reversed(self._order):
             with self._lock:
                 child = self.children[spec.name]
@@ -198,14 +201,21 @@ class Supervisor:
                 process = child.process
             if process is None or process.poll() is not None:
                 continue
+            started = time.monotonic()
             _signal_group(process, signal.SIGTERM)
             try:
-                process.wait(self.stack.stop_grace_s)
+                process.wait(max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
-                self._say(f"{spec.name} did not stop within {self.stack.stop_grace_s:g} s; killing")
+                self._say(
+                    f"{spec.name} still runs after the {self.stack.stop_grace_s:g} s "
+                    "grace period; killing it"
+                )
                 _signal_group(process, signal.SIGKILL)
                 process.wait()
-            self._say(f"{spec.name} stopped (exit code {process.returncode})")
+            self._say(
+                f"{spec.name} stopped (exit code {process.returncode}, "
+                f"{time.monotonic() - started:.1f} s)"
+            )
 
     def status(self) -> SupervisorStatus:
         with self._lock:

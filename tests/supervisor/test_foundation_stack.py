@@ -36,7 +36,10 @@ def test_foundation_stack_recovers_from_kill_and_leaves_an_inspectable_recording
         )
         pids = [s["pid"] for s in up.services().values()]
         up.process.send_signal(signal.SIGTERM)
-        assert up.process.wait(10) == 0
+        try:
+            assert up.process.wait(10) == 0
+        except subprocess.TimeoutExpired:
+            raise AssertionError(f"still running 10 s after SIGTERM:\n{up.output()}") from None
         wait_for(lambda: not any(psutil.pid_exists(p) for p in pids), 1, "every service gone")
     finally:
         up.close()
