@@ -1,0 +1,1 @@
+"""refplan's processes and libraries; see README.md, "Layout"."""

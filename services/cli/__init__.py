@@ -1,0 +1,1 @@
+"""The `refplan` command, one module per subcommand (see main.py)."""

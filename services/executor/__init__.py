@@ -1,0 +1,1 @@
+"""The executor service: plans goals, dispatches skills, monitors the world, replans."""

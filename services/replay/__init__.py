@@ -1,0 +1,1 @@
+"""Decision replay of recorded runs."""

@@ -1,0 +1,1 @@
+"""The symbolic skill server: the robot behind the skill interface, without simulation."""
