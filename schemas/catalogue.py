@@ -17,7 +17,7 @@ from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
 from schemas.rpc import RPC_EXCHANGE
-from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS
+from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
 
@@ -27,6 +27,7 @@ TOPICS: tuple[Topic, ...] = (
     CAMERA_INFO,
     SIM_SKILL,
     SIM_SKILL_EVENTS,
+    SIM_SKILL_CANCEL,
     SIM_DISTURB,
     PERCEPTION_OBJECTS,
     KB_STATE,

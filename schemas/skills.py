@@ -37,6 +37,18 @@ class SkillEvent(Message, frozen=True, kw_only=True):
     args: tuple[str, ...] = ()
 
 
+class SkillCancel(Message, frozen=True, kw_only=True):
+    """Stop the skill `skill_id` if it still runs: it ends FAILED ("cancelled"), with no
+    effects. Cancelling a skill that already ended is answered NOT_FOUND."""
+
+    skill_id: str
+
+
+class SkillCancelled(Message, frozen=True, kw_only=True):
+    skill_id: str
+    step: int  # sim step at which it stopped
+
+
 SIM_SKILL = Topic(
     "sim/skill",
     SkillCall,
@@ -45,3 +57,10 @@ SIM_SKILL = Topic(
     doc="skill call -> accepted or typed error",
 )
 SIM_SKILL_EVENTS = Topic("sim/skill/events", SkillEvent, doc="skill lifecycle")
+SIM_SKILL_CANCEL = Topic(
+    "sim/skill/cancel",
+    SkillCancel,
+    kind=Kind.QUERYABLE,
+    reply=SkillCancelled,
+    doc="stop a running skill",
+)

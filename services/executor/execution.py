@@ -57,11 +57,16 @@ class CallSkill:
 
 
 @dataclass(frozen=True)
+class CancelSkill:
+    skill_id: str
+
+
+@dataclass(frozen=True)
 class Emit:
     event: ExecutionChange
 
 
-Command = RequestPlan | CallSkill | Emit
+Command = RequestPlan | CallSkill | CancelSkill | Emit
 
 
 class Phase(enum.Enum):
@@ -194,7 +199,12 @@ class Execution:
         return self._step_failed(reason, skill_id)
 
     def cancel(self) -> list[Command]:
-        return [] if self.phase is Phase.DONE else self._finish(GoalCancelled())
+        """End the execution; a skill still running is stopped."""
+        if self.phase is Phase.DONE:
+            return []
+        running = self.skill_id if self.skill_id and not self.skill_succeeded else ""
+        stop: list[Command] = [CancelSkill(running)] if running else []
+        return stop + self._finish(GoalCancelled())
 
     # -- decisions -----------------------------------------------------------------------
     def _advance(self) -> list[Command]:

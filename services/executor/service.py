@@ -25,9 +25,24 @@ from schemas.execution import (
     SubmitGoal,
 )
 from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest, PlanStep
-from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall, SkillEvent
+from schemas.skills import (
+    SIM_SKILL,
+    SIM_SKILL_CANCEL,
+    SIM_SKILL_EVENTS,
+    SkillCall,
+    SkillCancel,
+    SkillEvent,
+)
 from schemas.world import KB_DELTA, WorldDelta
-from services.executor.execution import CallSkill, Command, Emit, Execution, Phase, RequestPlan
+from services.executor.execution import (
+    CallSkill,
+    CancelSkill,
+    Command,
+    Emit,
+    Execution,
+    Phase,
+    RequestPlan,
+)
 from services.goals.resolve import InvalidGoal, refresh_goal, resolve_goal
 from services.kb.client import WorldMirror
 from services.pddl import Problem
@@ -167,6 +182,8 @@ class ExecutorService:
                     queue.extend(self._plan(execution, revision))
                 case CallSkill(skill_id=skill_id, step=step):
                     queue.extend(self._call_skill(execution, skill_id, step))
+                case CancelSkill(skill_id=skill_id):
+                    self._cancel_skill(skill_id)
         if execution.phase is Phase.DONE:
             self._forget()
 
@@ -214,6 +231,12 @@ class ExecutorService:
             busy = error.code is ErrorCode.CONFLICT
             return execution.on_skill_rejected(skill_id, error.reply.detail, busy)
         return []
+
+    def _cancel_skill(self, skill_id: str) -> None:
+        try:
+            self.bus.request(SIM_SKILL_CANCEL, SkillCancel(skill_id=skill_id), timeout_s=10.0)
+        except RequestError as error:  # it may have ended meanwhile: nothing to stop
+            log.info("cancel of skill %s: %s", skill_id, error.reply.detail)
 
     def _emit_for(self, goal_id: str, commands: list[Emit]) -> None:
         for command in commands:

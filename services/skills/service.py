@@ -14,7 +14,16 @@ import threading
 from schemas.clock import CLOCK, Clock
 from schemas.disturb import SIM_DISTURB, Disturbance, DisturbanceAccepted
 from schemas.errors import ErrorCode
-from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillAccepted, SkillCall, SkillEvent
+from schemas.skills import (
+    SIM_SKILL,
+    SIM_SKILL_CANCEL,
+    SIM_SKILL_EVENTS,
+    SkillAccepted,
+    SkillCall,
+    SkillCancel,
+    SkillCancelled,
+    SkillEvent,
+)
 from schemas.world import KB_DELTA, KB_UPDATE, DeltaCause, StateUpdate, WorldDelta
 from services.kb.client import WorldMirror, to_wire
 from services.runtime.bus import Bus, RequestError, ServiceError
@@ -34,6 +43,7 @@ class SkillServer:
         self.bus.subscribe(KB_DELTA, self.on_delta)
         self.bus.serve(SIM_SKILL, self.on_call)
         self.bus.serve(SIM_DISTURB, self.on_disturb)
+        self.bus.serve(SIM_SKILL_CANCEL, self.on_cancel)
 
     @property
     def stamp_ns(self) -> int:
@@ -51,6 +61,16 @@ class SkillServer:
             raise ServiceError(code, refused.detail) from None
         self._emit(self.robot.started())
         return SkillAccepted(stamp_ns=self.stamp_ns, skill_id=call.skill_id, step=step)
+
+    def on_cancel(self, cancel: SkillCancel, _key: str) -> SkillCancelled:
+        try:
+            stopped = self.robot.cancel(cancel.skill_id)
+        except SkillRefused as refused:
+            raise ServiceError(ErrorCode.NOT_FOUND, refused.detail) from None
+        self._emit([stopped])
+        return SkillCancelled(
+            stamp_ns=self.stamp_ns, skill_id=cancel.skill_id, step=self.robot.step
+        )
 
     def on_disturb(self, disturbance: Disturbance, _key: str) -> DisturbanceAccepted:
         try:

@@ -100,6 +100,18 @@ class SymbolicRobot:
         self.calls[call.action] = self.calls.get(call.action, 0) + 1
         return self.step
 
+    def cancel(self, skill_id: str) -> SkillUpdate:
+        """Stop the running skill `skill_id` now, without effects; raise SkillRefused if
+        it is not the one running."""
+        running = self.running
+        if running is None or running.call.skill_id != skill_id:
+            raise SkillRefused(f"skill {skill_id!r} is not running")
+        self.running = None
+        call = running.call
+        return SkillUpdate(
+            call.skill_id, call.action, tuple(call.args), SkillStatus.FAILED, reason="cancelled"
+        )
+
     def disturb(self, disturbance: Disturbance) -> None:
         match disturbance.change:
             case MoveObject(object=obj, to=place) if place:

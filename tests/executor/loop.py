@@ -11,7 +11,15 @@ from schemas.execution import ExecutionChange
 from schemas.goals import Goal
 from schemas.plans import PlanReply
 from schemas.skills import SkillCall, SkillEvent
-from services.executor.execution import CallSkill, Command, Emit, Execution, Phase, RequestPlan
+from services.executor.execution import (
+    CallSkill,
+    CancelSkill,
+    Command,
+    Emit,
+    Execution,
+    Phase,
+    RequestPlan,
+)
 from services.goals.resolve import resolve_goal
 from services.kb.knowledge import KnowledgeBase
 from services.pddl import Problem, load_domain, load_problem
@@ -70,6 +78,8 @@ class Loop:
                         plan_id=f"p{revision}",
                     )
                     queue.extend(self.execution.on_plan(reply))
+                case CancelSkill(skill_id=skill_id):
+                    self._outputs([self.robot.cancel(skill_id)])
                 case CallSkill(skill_id=skill_id, step=step):
                     call = SkillCall(skill_id=skill_id, action=step.action, args=step.args)
                     self.calls.append(call)

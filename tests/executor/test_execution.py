@@ -104,8 +104,12 @@ def test_an_injected_skill_failure_is_replanned() -> None:
     assert len(loop.calls) == ORIGINAL_PLAN + 1
 
 
-def test_cancel_ends_the_execution() -> None:
+def test_cancel_ends_the_execution_and_stops_the_running_skill() -> None:
     loop = Loop(CUP_ON_TABLE)
     loop._do(loop.execution.start())
-    assert [type(c.event).__name__ for c in loop.execution.cancel()] == ["GoalCancelled"]
+    assert loop.robot.running is not None, "the approach runs"
+    loop._do(loop.execution.cancel())
+    assert loop.kinds()[-1] == "GoalCancelled"
+    assert loop.robot.running is None, "the robot was told to stop"
+    assert loop.kb.revision == 0, "a cancelled skill has no effects"
     assert loop.execution.cancel() == []

@@ -13,7 +13,7 @@ from schemas.errors import ErrorCode
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL, CancelGoal, SubmitGoal
 from schemas.goals import ArgumentChoice, Goal
 from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
-from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall
+from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS, SkillCall, SkillCancel
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, StateQuery
 from services.executor.service import ExecutorService
 from services.kb.knowledge import KnowledgeBase
@@ -202,3 +202,18 @@ def test_executor_plans_a_description_against_the_world_as_it_is(system: System)
     (failed,) = events
     assert failed.outcome is PlanOutcome.INVALID_GOAL
     assert "nothing is a cup on the right shelf any more" in failed.reason
+
+
+def test_cancelling_a_goal_stops_the_robots_skill(system: System) -> None:
+    skill_events: list = []
+    system.client.subscribe(SIM_SKILL_EVENTS, lambda event, key: skill_events.append(event))
+    system.client.request(EXECUTOR_GOAL, SubmitGoal(goal_id="g", goal=GOAL))
+    system.network.settle()
+    assert [e.status.value for e in skill_events] == ["started"], "the approach runs"
+    system.client.request(EXECUTOR_GOAL, CancelGoal(goal_id="g"))
+    system.network.settle()
+    stopped = skill_events[-1]
+    assert stopped.status.value == "failed" and stopped.reason == "cancelled"
+    assert system.client.request(KB_QUERY, StateQuery()).revision == 0
+    again = error_of(system, SIM_SKILL_CANCEL, SkillCancel(skill_id=stopped.skill_id))
+    assert again.code is ErrorCode.NOT_FOUND
