@@ -85,6 +85,7 @@ class ExecutorService:
         self.world = WorldMirror(bus, problem.init)
         self.execution: Execution | None = None
         self.request: SubmitGoal | None = None
+        self.starting = ""  # a goal accepted whose execution has not begun yet
 
     # -- start-up ------------------------------------------------------------------------
     def start(self) -> None:
@@ -118,10 +119,9 @@ class ExecutorService:
         raise ServiceError(ErrorCode.INVALID, f"unexpected request {type(message).__name__}")
 
     def _submit(self, request: SubmitGoal) -> GoalAccepted:
-        if self.execution is not None and self.execution.phase is not Phase.DONE:
-            raise ServiceError(
-                ErrorCode.CONFLICT, f"busy with goal {self.execution.goal_id!r}; cancel it first"
-            )
+        busy_with = self.starting or (self.execution.goal_id if self._active() else "")  # type: ignore[union-attr]
+        if busy_with:
+            raise ServiceError(ErrorCode.CONFLICT, f"busy with goal {busy_with!r}; cancel it first")
         if not request.goal_id:
             raise ServiceError(ErrorCode.INVALID, "a goal needs a goal_id")
         try:
@@ -131,11 +131,13 @@ class ExecutorService:
         active = ActiveGoal(request=request)
         self._remember(active)
         # Reply first; planning starts right after, on the same dispatcher.
+        self.starting = request.goal_id
         self.bus.dispatcher.submit(lambda: self._begin(active))
         return GoalAccepted(goal_id=request.goal_id, stamp_ns=request.stamp_ns)
 
     def _begin(self, active: ActiveGoal) -> None:
         request = active.request
+        self.starting = ""
         if self.world.revision < 0 and not self.world.fetch():
             failed = GoalFailed(outcome=PlanOutcome.ERROR, reason="the kb is not reachable")
             self._emit_for(request.goal_id, [Emit(failed)])

@@ -217,3 +217,12 @@ def test_cancelling_a_goal_stops_the_robots_skill(system: System) -> None:
     assert system.client.request(KB_QUERY, StateQuery()).revision == 0
     again = error_of(system, SIM_SKILL_CANCEL, SkillCancel(skill_id=stopped.skill_id))
     assert again.code is ErrorCode.NOT_FOUND
+
+
+def test_a_second_goal_is_refused_while_the_first_runs(system: System) -> None:
+    system.client.request(EXECUTOR_GOAL, SubmitGoal(goal_id="first", goal=GOAL))
+    busy = error_of(system, EXECUTOR_GOAL, SubmitGoal(goal_id="second", goal=GOAL))
+    assert busy.code is ErrorCode.CONFLICT and "busy with goal 'first'" in busy.reply.detail
+    system.network.settle()
+    assert system.executor.execution is not None
+    assert system.executor.execution.goal_id == "first"
