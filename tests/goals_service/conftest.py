@@ -6,23 +6,11 @@ import pytest
 
 from services.goals import Vocabulary
 from services.goals.sessions import SessionTable
-from services.pddl import Domain, Problem, load_domain, load_problem
-from tests.goals.conftest import MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY
+from services.pddl import Problem
+from tests.goals import conftest as mini
 
-
-@pytest.fixture(scope="session")
-def domain() -> Domain:
-    return load_domain(MINI_DOMAIN)
-
-
-@pytest.fixture(scope="session")
-def problem(domain: Domain) -> Problem:
-    return load_problem(MINI_PROBLEM, domain)
-
-
-@pytest.fixture(scope="session")
-def vocabulary(domain: Domain) -> Vocabulary:
-    return Vocabulary.load(MINI_VOCABULARY, domain)
+# The mini household's fixtures, shared with tests/goals.
+domain, problem, vocabulary = mini.domain, mini.problem, mini.vocabulary
 
 
 @pytest.fixture
