@@ -10,7 +10,9 @@ and exits
   "reachable_atoms"}``;
 * 3 with ``{"over_cap": "memory"}`` if the address-space cap (``RLIMIT_AS``) was hit;
 * killed by ``SIGXCPU`` (or ``SIGKILL`` 5 s later) when it used up the CPU-time cap
-  (``RLIMIT_CPU``): a CPU cap does not depend on what else the machine runs.
+  (``RLIMIT_CPU``): a CPU cap does not depend on what else the machine runs. A child
+  whose address space reached the memory cap by then was stuck at that cap (allocations
+  failing and retried rather than raising), so it reports the memory cap instead.
 
 The translator's own progress output goes to stderr, so stdout holds only the result.
 """
@@ -23,15 +25,18 @@ import json
 import math
 import os
 import resource
+import signal
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 EXIT_OVER_MEMORY = 3
 _CPU_GRACE_S = 5
 # Memory held back while exploring and released on MemoryError, so reporting the
 # failure does not itself fail for want of memory.
 _RESERVE_BYTES = 8 * 1024 * 1024
+_AT_CAP = 0.95  # of the memory cap: "reached it"
 
 
 def _cap(memory_cap_mb: int, cpu_cap_s: float) -> None:
@@ -39,6 +44,30 @@ def _cap(memory_cap_mb: int, cpu_cap_s: float) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     seconds = max(1, math.ceil(cpu_cap_s))
     resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + _CPU_GRACE_S))
+
+    def on_cpu_cap(signum: int, _frame: object) -> None:
+        if _peak_address_space() >= _AT_CAP * limit:
+            _report_memory_cap()
+        signal.signal(signum, signal.SIG_DFL)
+        os.kill(os.getpid(), signum)
+
+    signal.signal(signal.SIGXCPU, on_cpu_cap)
+
+
+def _peak_address_space() -> int:
+    """The process's peak virtual size (what RLIMIT_AS limits), 0 if unknown."""
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmPeak:"):
+                return int(line.split()[1]) * 1024
+    return 0
+
+
+def _report_memory_cap() -> None:
+    os.write(1, json.dumps({"over_cap": "memory"}).encode() + b"\n")
+    # Skip interpreter clean-up: freeing a huge, half-built model can take longer
+    # than building it.
+    os._exit(EXIT_OVER_MEMORY)
 
 
 def explore(domain_path: str, problem_path: str) -> dict[str, float | int]:
@@ -75,10 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = explore(args.domain, args.problem)
     except MemoryError:
         del reserve
-        os.write(1, json.dumps({"over_cap": "memory"}).encode() + b"\n")
-        # Skip interpreter clean-up: freeing a huge, half-built model can take longer
-        # than building it.
-        os._exit(EXIT_OVER_MEMORY)
+        _report_memory_cap()
     del reserve
     print(json.dumps(result))
     return 0

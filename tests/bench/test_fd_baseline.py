@@ -84,7 +84,8 @@ def test_cpu_time_cap_stops_the_child(wide_task):
 
 
 def test_memory_cap_stops_the_child(wide_task):
-    result = explore_in_child(*wide_task, memory_cap_mb=150)
+    # The CPU cap only bounds the test's time, should the child stall at the memory cap.
+    result = explore_in_child(*wide_task, time_cap_s=30, memory_cap_mb=150)
     assert (result.status, result.cap) == (FdExploreStatus.OVER_CAP, "memory")
 
 
