@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from services.bench.errors import BenchError
 from services.bench.goals_child import HOUSEHOLD
 from services.goals import GoalMenu, Vocabulary
-from services.goals.goal import compile_goal, effect_parameters
 from services.goals.optimal import Target, greedy_steps, optimal_steps, tree_goal_steps
 from services.pddl import (
     Domain,
@@ -48,6 +47,7 @@ from services.pddl import run_fast_downward as plan
 from services.pddl.semantics import successor
 from services.scenarios import household
 from services.scenarios.catalogue import Scenario, TargetGoal, load_catalogue
+from services.world.goal_condition import compile_goal, effect_parameters
 
 DEFAULT_OBJECTS = 10
 DEFAULT_SEEDS = (0, 1, 2, 3, 4)

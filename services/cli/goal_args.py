@@ -23,8 +23,8 @@ import argparse
 from collections.abc import Mapping, Sequence
 
 from schemas.goals import ArgumentChoice, Goal
-from services.goals.goal import compile_goal
 from services.pddl import Action, Domain, PddlError, Problem, State
+from services.world.goal_condition import compile_goal
 
 
 class GoalArgumentError(ValueError):

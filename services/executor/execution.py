@@ -37,10 +37,10 @@ from schemas.execution import (
 )
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.skills import SkillEvent, SkillStatus
-from services.goals.resolve import ResolvedGoal
-from services.kb.client import from_wire
 from services.pddl import PddlError, Problem, State
 from services.pddl.semantics import effects, is_applicable
+from services.world.facts import from_wire
+from services.world.resolve import ResolvedGoal
 
 DEFAULT_MAX_REPLANS = 10
 

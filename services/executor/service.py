@@ -43,10 +43,10 @@ from services.executor.execution import (
     Phase,
     RequestPlan,
 )
-from services.goals.resolve import InvalidGoal, refresh_goal, resolve_goal
-from services.kb.client import WorldMirror
 from services.pddl import Problem
 from services.runtime.bus import Bus, RequestError, ServiceError
+from services.world.mirror import WorldMirror
+from services.world.resolve import InvalidGoal, refresh_goal, resolve_goal
 
 log = logging.getLogger("refplan.executor")
 

@@ -42,8 +42,7 @@ from services.pddl.model import (
     Parameter,
 )
 from services.pddl.model import Atom as PddlAtom
-
-FREE_VARIABLE = "?x"
+from services.world.goal_condition import FREE_VARIABLE
 
 
 def reference_condition(

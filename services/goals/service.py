@@ -40,8 +40,8 @@ from services.goals.sessions import (
     TooManySessions,
     UnknownSession,
 )
-from services.kb.client import state_of
 from services.runtime.bus import Bus, RequestError, ServiceError
+from services.world.facts import state_of
 
 log = logging.getLogger("refplan.goals")
 

@@ -20,12 +20,12 @@ from schemas.world import (
     WorldDelta,
     WorldState,
 )
-from services.kb.client import from_wire, to_wire
 from services.kb.journal import Journal
 from services.kb.knowledge import Change, KbError, KnowledgeBase
 from services.kb.regions import PlacementTracker, RegionMap
 from services.pddl import Fact, State
 from services.runtime.bus import Bus, ServiceError
+from services.world.facts import from_wire, to_wire
 
 log = logging.getLogger("refplan.kb")
 

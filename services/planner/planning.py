@@ -1,7 +1,7 @@
 """Planning a goal from a world state with Fast Downward, with typed outcomes.
 
 Rules:
-- Goals are resolved to PDDL by `services.goals.resolve`; a goal that does not check against the domain and the state's objects is INVALID_GOAL,
+- Goals are resolved to PDDL by `services.world.resolve`; a goal that does not check against the domain and the state's objects is INVALID_GOAL,
   with the reason; one that already holds is GOAL_HOLDS (no planner call).
 - Each step of a plan carries the effects it is expected to have, computed by simulating
   the plan from the state, so the executor can tell expected changes from disturbances.
@@ -18,12 +18,12 @@ import msgspec
 
 from schemas.goals import Goal
 from schemas.plans import PlanOutcome, PlanStep
-from services.goals.resolve import InvalidGoal, resolve_goal
-from services.kb.client import to_wire
 from services.pddl import PddlError, Problem, State
 from services.pddl.compile import compile_task
 from services.pddl.fast_downward import DEFAULT_SEARCH, run_fast_downward
 from services.pddl.semantics import effects
+from services.world.facts import to_wire
+from services.world.resolve import InvalidGoal, resolve_goal
 
 DEFAULT_TIME_LIMIT_S = 30.0
 

@@ -8,10 +8,10 @@ import logging
 from schemas.errors import ErrorCode
 from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
-from services.kb.client import state_of
 from services.pddl import State
 from services.planner.planning import Planner
 from services.runtime.bus import Bus, RequestError, ServiceError
+from services.world.facts import state_of
 
 log = logging.getLogger("refplan.planner")
 KEPT_STATES = 64

@@ -25,9 +25,10 @@ from schemas.skills import (
     SkillEvent,
 )
 from schemas.world import KB_DELTA, KB_UPDATE, DeltaCause, StateUpdate, WorldDelta
-from services.kb.client import WorldMirror, to_wire
 from services.runtime.bus import Bus, RequestError, ServiceError
 from services.skills.symbolic import Output, SkillRefused, SkillUpdate, SymbolicRobot, WorldChange
+from services.world.facts import to_wire
+from services.world.mirror import WorldMirror
 
 log = logging.getLogger("refplan.skills")
 

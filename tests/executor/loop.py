@@ -20,11 +20,11 @@ from services.executor.execution import (
     Phase,
     RequestPlan,
 )
-from services.goals.resolve import resolve_goal
 from services.kb.knowledge import KnowledgeBase
 from services.pddl import Problem, load_domain, load_problem
 from services.planner.planning import Planner
 from services.skills.symbolic import SkillUpdate, SymbolicRobot, WorldChange
+from services.world.resolve import resolve_goal
 
 REPO = Path(__file__).resolve().parents[2]
 DOMAIN = load_domain(REPO / "domains" / "household" / "domain.pddl")

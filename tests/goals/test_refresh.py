@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from services.goals import GoalMenu, Vocabulary
-from services.goals.resolve import InvalidGoal, refresh_goal
 from services.goals.sessions import wire_goal
 from services.pddl import Problem, load_domain, load_problem
+from services.world.resolve import InvalidGoal, refresh_goal
 
 HOUSEHOLD = Path(__file__).resolve().parents[2] / "domains" / "household"
 DOMAIN = load_domain(HOUSEHOLD / "domain.pddl")

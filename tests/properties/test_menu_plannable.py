@@ -18,9 +18,9 @@ import random
 import pytest
 
 from services.goals import EntryKind
-from services.goals.goal import compile_goal
 from services.pddl import PlanOutcome, run_fast_downward
 from services.pddl.semantics import holds, successor
+from services.world.goal_condition import compile_goal
 from tests.properties.worlds import (
     DISTURBED_PLAN_WORLDS,
     PLAN_WORLDS,

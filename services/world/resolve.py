@@ -14,12 +14,11 @@ from dataclasses import dataclass
 import msgspec
 
 from schemas.goals import ArgumentChoice, Goal
-from services.goals.conditions import FREE_VARIABLE
-from services.goals.goal import compile_goal
 from services.pddl import Condition, Fact, PddlError, Predicate, Problem, State
 from services.pddl.parser import parse_condition
 from services.pddl.semantics import holds
 from services.pddl.writer import write_condition
+from services.world.goal_condition import FREE_VARIABLE, compile_goal
 
 
 class InvalidGoal(ValueError):

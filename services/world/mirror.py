@@ -8,28 +8,14 @@ the mirror fetch the whole state from the kb.
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterable
 from dataclasses import dataclass
 
-from schemas.world import KB_QUERY, StateQuery, WorldDelta, WorldState
-from schemas.world import Fact as WireFact
+from schemas.world import KB_QUERY, StateQuery, WorldDelta
 from services.pddl import Fact, State
 from services.runtime.bus import Bus, RequestError
+from services.world.facts import state_of
 
-log = logging.getLogger("refplan.kb.client")
-
-
-def to_wire(facts: Iterable[Fact]) -> tuple[WireFact, ...]:
-    """Facts as the wire carries them, sorted (so equal sets encode equally)."""
-    return tuple(WireFact(predicate=f.predicate, args=f.args) for f in sorted(facts))
-
-
-def from_wire(facts: Iterable[WireFact]) -> frozenset[Fact]:
-    return frozenset(Fact(f.predicate, tuple(f.args)) for f in facts)
-
-
-def state_of(world: WorldState) -> State:
-    return State(from_wire(world.facts))
+log = logging.getLogger("refplan.world.mirror")
 
 
 @dataclass
