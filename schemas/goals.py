@@ -21,13 +21,34 @@ class ArgumentChoice(msgspec.Struct, frozen=True, kw_only=True):
     condition: str = ""  # e.g. "(and (exists (?v1 - cup) (= ?x ?v1)) (= (contains ?x) water))"
 
 
-class Goal(msgspec.Struct, frozen=True, kw_only=True):
-    """What the user wants. Either an action goal (the effects of `action` for some binding
-    from the argument sets; the planner picks the cheapest), or a raw PDDL goal condition."""
+class ActionGoal(msgspec.Struct, frozen=True, kw_only=True, tag_field="kind", tag="action"):
+    """The effects of `action` for some binding from the argument sets (one per parameter,
+    in order); the planner picks the cheapest binding."""
 
-    action: str = ""
-    arguments: tuple[ArgumentChoice, ...] = ()
-    pddl: str = ""  # set for raw goals; for action goals the compiled goal text
+    action: str
+    arguments: tuple[ArgumentChoice, ...]
+    pddl: str = ""  # the goal's condition as PDDL, as compiled by the writer (informative)
+
+
+class PddlGoal(msgspec.Struct, frozen=True, kw_only=True, tag_field="kind", tag="pddl"):
+    """A goal condition written in PDDL over the problem's objects."""
+
+    pddl: str
+
+
+# What the user wants: a tagged union on `kind`. Goals written before the union existed
+# (no `kind`) still decode: see `upgrade_legacy_goal`.
+Goal = ActionGoal | PddlGoal
+
+
+def upgrade_legacy_goal(goal: dict[str, object]) -> dict[str, object]:
+    """A goal of the first wire form (one struct, told apart by empty strings) in the
+    tagged form: an action goal if it names an action, else a PDDL goal."""
+    if "kind" in goal:
+        return goal
+    if goal.get("action"):
+        return {"kind": "action", **goal}
+    return {"kind": "pddl", "pddl": goal.get("pddl", "")}
 
 
 class MenuEntry(msgspec.Struct, frozen=True, kw_only=True):

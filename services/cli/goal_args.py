@@ -22,7 +22,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping, Sequence
 
-from schemas.goals import ArgumentChoice, Goal
+from schemas.goals import ActionGoal, ArgumentChoice, Goal, PddlGoal
 from services.pddl import Action, Domain, PddlError, Problem, State
 from services.world.goal_condition import compile_goal
 
@@ -69,14 +69,14 @@ def goal_from_args(
     """The wire goal of the command line (`domain` and `objects` only for --action)."""
     check_goal_arguments(args)
     if not args.action:
-        return Goal(pddl=args.goal.strip())
+        return PddlGoal(pddl=args.goal.strip())
     assert domain is not None, "an action goal needs the domain"
     return action_goal(domain, objects, args.action, args.arg)
 
 
 def action_goal(
     domain: Domain, objects: Mapping[str, str], action_name: str, values: Sequence[str]
-) -> Goal:
+) -> ActionGoal:
     """The action goal of `--action action_name --arg values...` (rules: module doc)."""
     action = domain.actions.get(action_name)
     if action is None:
@@ -89,7 +89,7 @@ def action_goal(
         pddl = compile_goal(problem, action, [sets[p.name] for p in action.params]).pddl
     except PddlError as error:
         raise GoalArgumentError(f"{action_name}: {error}") from None
-    return Goal(
+    return ActionGoal(
         action=action.name,
         arguments=tuple(_choice(sets[p.name], candidates[p.name], p.type) for p in action.params),
         pddl=pddl,

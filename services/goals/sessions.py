@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import msgspec
 
-from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
+from schemas.goals import ActionGoal, ArgumentChoice, MenuEntry, MenuView
 from services.goals.conditions import reference_condition
 from services.goals.errors import ChoiceError, GoalsError
 from services.goals.menu import ActionImpossible, ChoiceImpossible, GoalMenu, RebaseReport
@@ -242,11 +242,11 @@ def _dropped(report: RebaseReport, chosen: dict[str, str]) -> tuple[str, ...]:
     return tuple(names)
 
 
-def wire_goal(menu: GoalMenu) -> Goal:
+def wire_goal(menu: GoalMenu) -> ActionGoal:
     """The complete session's goal: one `ArgumentChoice` per action parameter."""
     goal = menu.goal()
     domain = menu.problem.domain
-    return Goal(
+    return ActionGoal(
         action=goal.action,
         arguments=tuple(
             ArgumentChoice(

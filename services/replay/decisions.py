@@ -41,6 +41,7 @@ from services.planner.planning import Planner
 from services.planner.service import PlannerService
 from services.recorder.recovery import RecordingScan
 from services.runtime.bus import ServiceError
+from services.runtime.codec import convert
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 
 
@@ -101,7 +102,7 @@ class _Recording:
         split = split_key(exchange.key)
         path = split[1] if split else ""
         if path == "executor/goal" and exchange.ok:
-            request = msgspec.convert(exchange.request, SubmitGoal | _Other)
+            request = convert(exchange.request, SubmitGoal | _Other)
             if isinstance(request, SubmitGoal):
                 self.inputs.append(_Input("goal", request))
         elif path == "kb/update" and exchange.request is not None:

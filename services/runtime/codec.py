@@ -7,6 +7,8 @@ from typing import Any
 
 import msgspec
 
+from schemas import legacy
+
 _encoder = msgspec.json.Encoder()
 
 
@@ -26,7 +28,32 @@ def _decoder(message_type: Any) -> msgspec.json.Decoder[Any]:
 
 def decode(payload: bytes, message_type: Any) -> Any:
     """Decode `payload` as `message_type`; raise DecodeError with the reason."""
+    decoder = _decoder(message_type)
     try:
-        return _decoder(message_type).decode(payload)
-    except (msgspec.DecodeError, msgspec.ValidationError) as error:
+        return decoder.decode(payload)
+    except msgspec.ValidationError as error:
+        # Perhaps a first published form of a type that changed since: upgrade, retry once.
+        try:
+            raw = msgspec.json.decode(payload)
+            if legacy.upgrade(raw):
+                return decoder.decode(_encoder.encode(raw))
+        except (msgspec.DecodeError, msgspec.ValidationError, RecursionError):
+            pass
+        raise DecodeError(str(error)) from None
+    except msgspec.DecodeError as error:
+        raise DecodeError(str(error)) from None
+
+
+def convert(value: Any, message_type: Any) -> Any:
+    """`value` (decoded JSON, e.g. an `Exchange.request`) as `message_type`, old forms
+    upgraded like `decode` does; raise DecodeError with the reason."""
+    try:
+        return msgspec.convert(value, message_type)
+    except msgspec.ValidationError as error:
+        try:
+            copy = msgspec.json.decode(_encoder.encode(value))
+            if legacy.upgrade(copy):
+                return msgspec.convert(copy, message_type)
+        except (msgspec.DecodeError, msgspec.ValidationError, RecursionError):
+            pass
         raise DecodeError(str(error)) from None

@@ -1,8 +1,8 @@
 """From a wire `Goal` to the PDDL condition that planner and executor test and plan for,
 and the re-evaluation of a goal's descriptions in a changed world.
 
-A goal is either raw PDDL (`Goal.pddl`) or an action goal (`Goal.action` with one set of
-acceptable objects per parameter), compiled by `compile_goal` so that the planner picks
+A goal is either raw PDDL (`PddlGoal`) or an action goal (`ActionGoal`: an action with one
+set of acceptable objects per parameter), compiled by `compile_goal` so that the planner picks
 the cheapest binding. Anything that does not check against the domain and the problem's
 objects raises `InvalidGoal` with a message that names the bad value.
 """
@@ -10,10 +10,11 @@ objects raises `InvalidGoal` with a message that names the bad value.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import assert_never
 
 import msgspec
 
-from schemas.goals import ArgumentChoice, Goal
+from schemas.goals import ActionGoal, ArgumentChoice, Goal, PddlGoal
 from services.pddl import Condition, Fact, PddlError, Predicate, Problem, State
 from services.pddl.parser import parse_condition
 from services.pddl.semantics import holds
@@ -21,8 +22,12 @@ from services.pddl.writer import write_condition
 from services.world.goal_condition import FREE_VARIABLE, compile_goal
 
 
-class InvalidGoal(ValueError):
-    pass
+class WorldError(ValueError):
+    """The root of this layer's errors; the message names the bad value."""
+
+
+class InvalidGoal(WorldError):
+    """A goal that does not check against the domain and the problem's objects."""
 
 
 @dataclass(frozen=True)
@@ -37,15 +42,21 @@ class ResolvedGoal:
 
 def resolve_goal(goal: Goal, problem: Problem) -> ResolvedGoal:
     """The condition of `goal` over `problem`; raises InvalidGoal saying what is wrong."""
-    if goal.action and goal.pddl and not goal.arguments:
-        raise InvalidGoal("a goal names either an action with arguments or a PDDL condition")
-    if not goal.action:
-        if not goal.pddl.strip():
-            raise InvalidGoal("empty goal: give a PDDL condition or an action with arguments")
-        try:
-            return ResolvedGoal(parse_condition(goal.pddl, problem))
-        except PddlError as error:
-            raise InvalidGoal(str(error)) from None
+    match goal:
+        case PddlGoal(pddl=text):
+            if not text.strip():
+                raise InvalidGoal("empty goal: give a PDDL condition or an action with arguments")
+            try:
+                return ResolvedGoal(parse_condition(text, problem))
+            except PddlError as error:
+                raise InvalidGoal(str(error)) from None
+        case ActionGoal():
+            return _resolve_action_goal(goal, problem)
+        case _:
+            assert_never(goal)
+
+
+def _resolve_action_goal(goal: ActionGoal, problem: Problem) -> ResolvedGoal:
     action = problem.domain.actions.get(goal.action)
     if action is None:
         raise InvalidGoal(
@@ -86,7 +97,7 @@ def refresh_goal(goal: Goal, problem: Problem) -> Refreshed:
     """Re-evaluate the arguments chosen by description in `problem`'s initial state (the
     world now): each becomes the set of objects that satisfy its condition. Raises
     InvalidGoal when one no longer fits any object, naming it in words."""
-    if not goal.action or not any(a.condition for a in goal.arguments):
+    if not isinstance(goal, ActionGoal) or not any(a.condition for a in goal.arguments):
         return Refreshed(goal)
     action = problem.domain.actions.get(goal.action)
     if action is None:

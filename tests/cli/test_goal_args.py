@@ -6,7 +6,7 @@ import argparse
 
 import pytest
 
-from schemas.goals import ArgumentChoice
+from schemas.goals import ArgumentChoice, PddlGoal
 from services.cli.goal_args import (
     GoalArgumentError,
     action_goal,
@@ -71,7 +71,7 @@ def test_goal_from_args_shares_the_parser(domain: Domain, two_cups: dict[str, st
     parser = argparse.ArgumentParser()
     add_goal_arguments(parser)
     raw = goal_from_args(parser.parse_args(["(arm-empty omnirob) "]), None, {})
-    assert raw.pddl == "(arm-empty omnirob)" and not raw.action
+    assert raw == PddlGoal(pddl="(arm-empty omnirob)")
     action = goal_from_args(
         parser.parse_args(["--action", "give", "--arg", "cup1", "--arg", "me"]), domain, two_cups
     )

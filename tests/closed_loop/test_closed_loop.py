@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from schemas.execution import GoalFailed, GoalReached, Replanned, StepStarted
-from schemas.goals import Goal
+from schemas.goals import PddlGoal
 from schemas.plans import PlanOutcome
 from services.recorder.recovery import Completeness, RecordingScan
 from services.replay.decisions import replay_decisions
@@ -24,7 +24,7 @@ from tests.support.waiting import wait_for
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
-CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+CUP_ON_TABLE = PddlGoal(pddl="(= (position cup1) dining-table)")
 ORIGINAL_PLAN = 5
 MOVE_CUP_ON_GRASP = """
 [[disturbances]]
@@ -89,7 +89,7 @@ def test_goal_made_true_by_the_world_ends_at_once_and_impossible_goals_fail_fast
             assert sum(isinstance(e, StepStarted) for e in watcher.of("served")) == 2
 
             watcher.submit(
-                "impossible", Goal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))")
+                "impossible", PddlGoal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))")
             )
             failed = wait_for(lambda: watcher.ended("impossible"), 30, "the failure")
             assert isinstance(failed, GoalFailed) and failed.outcome is PlanOutcome.UNSOLVABLE

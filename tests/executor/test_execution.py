@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
 from schemas.execution import GoalFailed, GoalReached, Replanned, ReplanReason
-from schemas.goals import ArgumentChoice, Goal
+from schemas.goals import ActionGoal, ArgumentChoice, PddlGoal
 from schemas.plans import PlanOutcome
 from services.pddl import Fact
 from tests.executor.loop import Loop
 
-CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+CUP_ON_TABLE = PddlGoal(pddl="(= (position cup1) dining-table)")
 ORIGINAL_PLAN = 5  # approach shelf, grasp, move to the kitchen, approach table, drop
 
 
@@ -68,7 +68,7 @@ def test_a_disturbance_that_makes_the_goal_true_ends_the_run_at_once() -> None:
 
 
 def test_an_impossible_goal_fails_fast_with_the_planners_reason() -> None:
-    loop = Loop(Goal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))"))
+    loop = Loop(PddlGoal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))"))
     events = loop.run()
     assert loop.calls == []
     assert isinstance(events[-1], GoalFailed)
@@ -77,13 +77,13 @@ def test_an_impossible_goal_fails_fast_with_the_planners_reason() -> None:
 
 
 def test_a_goal_that_holds_already_needs_no_plan() -> None:
-    loop = Loop(Goal(pddl="(= (position cup1) shelf-left)"))
+    loop = Loop(PddlGoal(pddl="(= (position cup1) shelf-left)"))
     events = loop.run()
     assert loop.kinds() == ["GoalReached"] and events[0].by_world
 
 
 def test_an_action_goal_lets_the_planner_pick_the_binding() -> None:
-    goal = Goal(
+    goal = ActionGoal(
         action="drop",
         arguments=(
             ArgumentChoice(objects=("omnirob",)),

@@ -58,7 +58,7 @@ def test_a_description_nothing_fits_any_more_is_refused_in_words() -> None:
 
 
 def test_goals_without_descriptions_are_unchanged() -> None:
-    from schemas.goals import Goal
+    from schemas.goals import PddlGoal
 
-    raw = Goal(pddl="(= (position cup1) shelf-left)")
+    raw = PddlGoal(pddl="(= (position cup1) shelf-left)")
     assert refresh_goal(raw, S1).goal is raw

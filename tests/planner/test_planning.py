@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from schemas.goals import ArgumentChoice, Goal
+from schemas.goals import ActionGoal, ArgumentChoice, Goal, PddlGoal
 from schemas.plans import PlanOutcome
 from schemas.world import Fact
 from services.planner.planning import Planner, PlannerConfig
@@ -12,7 +12,7 @@ from tests.executor.loop import FETCH
 
 pytestmark = pytest.mark.integration
 
-CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+CUP_ON_TABLE = PddlGoal(pddl="(= (position cup1) dining-table)")
 
 
 def test_a_plan_carries_the_effects_each_step_is_expected_to_have() -> None:
@@ -42,7 +42,7 @@ def test_identical_requests_are_answered_from_the_cache() -> None:
 def test_the_cache_is_bounded() -> None:
     planner = Planner(FETCH, PlannerConfig(cache_size=1))
     planner.plan(FETCH.init, CUP_ON_TABLE)
-    planner.plan(FETCH.init, Goal(pddl="(= (position cup1) shelf-right)"))
+    planner.plan(FETCH.init, PddlGoal(pddl="(= (position cup1) shelf-right)"))
     planner.plan(FETCH.init, CUP_ON_TABLE)
     assert planner.planner_calls == 3
 
@@ -50,21 +50,21 @@ def test_the_cache_is_bounded() -> None:
 @pytest.mark.parametrize(
     ("goal", "outcome", "reason"),
     [
-        (Goal(pddl="(= (position cup1) shelf-left)"), PlanOutcome.GOAL_HOLDS, "holds already"),
+        (PddlGoal(pddl="(= (position cup1) shelf-left)"), PlanOutcome.GOAL_HOLDS, "holds already"),
         (
-            Goal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))"),
+            PddlGoal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))"),
             PlanOutcome.UNSOLVABLE,
             "unreachable",
         ),
         (
-            Goal(pddl="(= (position cup1) dining-tabel)"),
+            PddlGoal(pddl="(= (position cup1) dining-tabel)"),
             PlanOutcome.INVALID_GOAL,
             "unknown object 'dining-tabel'",
         ),
-        (Goal(pddl="(= (position cup1)"), PlanOutcome.INVALID_GOAL, "never closed"),
-        (Goal(), PlanOutcome.INVALID_GOAL, "empty goal"),
+        (PddlGoal(pddl="(= (position cup1)"), PlanOutcome.INVALID_GOAL, "never closed"),
+        (PddlGoal(pddl=""), PlanOutcome.INVALID_GOAL, "empty goal"),
         (
-            Goal(action="fly", arguments=(ArgumentChoice(objects=("omnirob",)),)),
+            ActionGoal(action="fly", arguments=(ArgumentChoice(objects=("omnirob",)),)),
             PlanOutcome.INVALID_GOAL,
             "unknown action 'fly'",
         ),
@@ -76,7 +76,7 @@ def test_typed_outcomes_say_why(goal: Goal, outcome: PlanOutcome, reason: str) -
 
 
 def test_an_action_goal_leaves_the_binding_to_the_planner() -> None:
-    either_shelf = Goal(
+    either_shelf = ActionGoal(
         action="drop",
         arguments=(
             ArgumentChoice(objects=("omnirob",)),

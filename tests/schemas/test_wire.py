@@ -117,6 +117,52 @@ def test_old_writer_new_reader_golden_messages_still_decode(message_type: typing
     decode(golden.read_bytes(), message_type)
 
 
+def shape(value: typing.Any, path: str = "$") -> frozenset[str]:
+    """The JSON paths of a message (with the values of its tag fields): two messages have
+    the same shape when they are written in the same form."""
+    if isinstance(value, dict):
+        paths = {path}
+        for key, item in value.items():
+            tag = f"={item}" if key in ("type", "kind") else ""
+            paths |= shape(item, f"{path}.{key}{tag}")
+        return frozenset(paths)
+    if isinstance(value, list):
+        return frozenset({path}).union(*(shape(v, f"{path}[]") for v in value))
+    return frozenset({path})
+
+
+def published_forms(message_type: typing.Any) -> list[Path]:
+    """The first published form, then each later form (`<type>~2.json`, ...)."""
+    first = golden_path(message_type)
+    later = sorted(
+        first.parent.glob(f"{first.stem}~*.json"), key=lambda p: int(p.stem.split("~")[1])
+    )
+    return [first, *later]
+
+
+@pytest.mark.parametrize("message_type", TYPES, ids=IDS)
+def test_every_published_form_still_decodes_and_the_current_one_is_kept(
+    message_type: typing.Any,
+) -> None:
+    """Each change of a type's wire form (a field added, a union) adds a golden file of the
+    new form, so readers are held to every form that writers ever published."""
+    forms = [f for f in published_forms(message_type) if f.exists()]
+    for form in forms:
+        decode(form.read_bytes(), message_type)
+    current = encode(example(mi.type_info(message_type)))
+    if any(shape(json.loads(f.read_bytes())) == shape(json.loads(current)) for f in forms):
+        return
+    new = golden_path(message_type).with_name(
+        f"{golden_path(message_type).stem}~{len(forms) + 1}.json"
+    )
+    if os.environ.get(WRITE_GOLDEN_ENV):
+        new.write_bytes(msgspec.json.format(current) + b"\n")
+        return
+    pytest.fail(
+        f"the wire form of {message_type.__name__} changed: run with {WRITE_GOLDEN_ENV}=1, commit {new.name}"
+    )
+
+
 @pytest.mark.parametrize("message_type", TYPES, ids=IDS)
 def test_new_fields_have_defaults_so_minimal_messages_decode(message_type: typing.Any) -> None:
     """Only the fields of the golden message may be required; all later ones need defaults."""

@@ -11,7 +11,7 @@ import pytest
 from schemas.disturb import SIM_DISTURB, Disturbance, MoveObject, RemoveObject
 from schemas.errors import ErrorCode
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL, CancelGoal, SubmitGoal
-from schemas.goals import ArgumentChoice, Goal
+from schemas.goals import ActionGoal, ArgumentChoice, PddlGoal
 from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS, SkillCall, SkillCancel
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, StateQuery
@@ -27,7 +27,7 @@ from services.skills.symbolic import SymbolicRobot
 from tests.executor.loop import FETCH
 from tests.support.garbage import garbage_payloads
 
-GOAL = Goal(pddl="(= (position cup1) dining-table)")
+GOAL = PddlGoal(pddl="(= (position cup1) dining-table)")
 
 
 class System:
@@ -88,7 +88,7 @@ def test_planner_survives_garbage_and_names_bad_goals(system: System) -> None:
     bad = system.client.request(
         PLANNER_PLAN,
         PlanRequest(
-            domain="household", revision=0, goal=Goal(pddl="(= (position cup9) dining-table)")
+            domain="household", revision=0, goal=PddlGoal(pddl="(= (position cup9) dining-table)")
         ),
     )
     assert bad.outcome is PlanOutcome.INVALID_GOAL and "unknown object 'cup9'" in bad.reason
@@ -108,7 +108,7 @@ def test_executor_survives_garbage_and_refuses_bad_goals(system: System) -> None
         EXECUTOR_GOAL,
         SubmitGoal(
             goal_id="g",
-            goal=Goal(
+            goal=ActionGoal(
                 action="drop",
                 arguments=(
                     ArgumentChoice(objects=("omnirob",)),
@@ -124,7 +124,7 @@ def test_executor_survives_garbage_and_refuses_bad_goals(system: System) -> None
         EXECUTOR_GOAL,
         SubmitGoal(
             goal_id="g",
-            goal=Goal(
+            goal=ActionGoal(
                 action="drop",
                 arguments=(
                     ArgumentChoice(objects=("omnirob",)),
@@ -188,7 +188,7 @@ def test_executor_plans_a_description_against_the_world_as_it_is(system: System)
         EXECUTOR_GOAL,
         SubmitGoal(
             goal_id="g",
-            goal=Goal(
+            goal=ActionGoal(
                 action="drop",
                 arguments=(
                     ArgumentChoice(objects=("omnirob",)),
