@@ -11,7 +11,7 @@ Rules every wire type follows:
 from __future__ import annotations
 
 import enum
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import msgspec
 
@@ -33,8 +33,16 @@ class Kind(enum.Enum):
     LIVELINESS = "liveliness"
 
 
-class Topic(msgspec.Struct, frozen=True):
+MessageT = TypeVar("MessageT")
+ReplyT = TypeVar("ReplyT")
+
+
+class Topic(msgspec.Struct, Generic[MessageT, ReplyT], frozen=True):
     """One entry of the key-expression table: where a message type travels.
+
+    The type parameters are what the bus's typed calls check against (`MessageT` what is
+    published or requested, `ReplyT` a queryable's success reply, `None` for the rest):
+    declare each entry as `NAME: Topic[Request, Reply] = Topic(...)`.
 
     `path` is relative to `refplan/<namespace>/`; it may contain `*` chunk wildcards that
     callers fill with `key(..., **parts)` (e.g. `sim/camera/*/image`, `camera=front`).

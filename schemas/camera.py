@@ -48,5 +48,9 @@ class CameraInfo(Message, frozen=True, kw_only=True):
     world_from_camera: Pose
 
 
-CAMERA_IMAGE = Topic("sim/camera/*/image", CompressedImage, doc="compressed frame")
-CAMERA_INFO = Topic("sim/camera/*/info", CameraInfo, doc="intrinsics and extrinsics")
+CAMERA_IMAGE: Topic[CompressedImage, None] = Topic(
+    "sim/camera/*/image", CompressedImage, doc="compressed frame"
+)
+CAMERA_INFO: Topic[CameraInfo, None] = Topic(
+    "sim/camera/*/info", CameraInfo, doc="intrinsics and extrinsics"
+)

@@ -6,6 +6,8 @@ only collects them, so tools (recorder, viewers, tests) can enumerate the wire.
 
 from __future__ import annotations
 
+from typing import Any
+
 from schemas.base import KEY_ROOT, Topic
 from schemas.camera import CAMERA_IMAGE, CAMERA_INFO
 from schemas.clock import CLOCK
@@ -21,7 +23,7 @@ from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
 
-TOPICS: tuple[Topic, ...] = (
+TOPICS: tuple[Topic[Any, Any], ...] = (
     CLOCK,
     CAMERA_IMAGE,
     CAMERA_INFO,
@@ -61,7 +63,7 @@ def _path_matches(pattern: str, path: str) -> bool:
     )
 
 
-def topic_for_key(key: str) -> Topic | None:
+def topic_for_key(key: str) -> Topic[Any, Any] | None:
     """The topic a concrete key belongs to (`refplan/default/sim/camera/front/image`)."""
     split = split_key(key)
     if split is None:

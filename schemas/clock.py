@@ -12,4 +12,4 @@ class Clock(Message, frozen=True, kw_only=True):
     dt_ns: int
 
 
-CLOCK = Topic("sim/clock", Clock, doc="step counter and sim time")
+CLOCK: Topic[Clock, None] = Topic("sim/clock", Clock, doc="step counter and sim time")

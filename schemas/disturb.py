@@ -53,7 +53,7 @@ class DisturbanceAccepted(Message, frozen=True, kw_only=True):
     disturbance_id: str
 
 
-SIM_DISTURB = Topic(
+SIM_DISTURB: Topic[Disturbance, DisturbanceAccepted] = Topic(
     "sim/disturb",
     Disturbance,
     kind=Kind.QUERYABLE,

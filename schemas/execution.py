@@ -98,11 +98,13 @@ class ExecutionEvent(Message, frozen=True, kw_only=True):
     run_id: str = ""
 
 
-EXECUTOR_GOAL = Topic(
+EXECUTOR_GOAL: Topic[ExecutorRequest, GoalAccepted] = Topic(
     "executor/goal",
     ExecutorRequest,
     kind=Kind.QUERYABLE,
     reply=GoalAccepted,
     doc="goal submission and cancel",
 )
-EXECUTOR_EVENTS = Topic("executor/events", ExecutionEvent, doc="execution events")
+EXECUTOR_EVENTS: Topic[ExecutionEvent, None] = Topic(
+    "executor/events", ExecutionEvent, doc="execution events"
+)

@@ -97,11 +97,13 @@ class MenuSubmit(Message, frozen=True, kw_only=True, tag=True):
 
 MenuRequest = MenuOpen | MenuChoose | MenuBack | MenuClose | MenuSubmit
 
-GOALS_SESSION = Topic(
+GOALS_SESSION: Topic[MenuRequest, MenuView] = Topic(
     "goals/session",
     MenuRequest,
     kind=Kind.QUERYABLE,
     reply=MenuView,
     doc="menu sessions: open, choose, back, close",
 )
-GOALS_MENU = Topic("goals/menu/*", MenuView, doc="menu updates, one key per session")
+GOALS_MENU: Topic[MenuView, None] = Topic(
+    "goals/menu/*", MenuView, doc="menu updates, one key per session"
+)

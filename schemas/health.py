@@ -11,6 +11,6 @@ class Health(Message, frozen=True, kw_only=True):
     service: str
 
 
-HEALTH = Topic(
+HEALTH: Topic[Health, None] = Topic(
     "health/*", Health, kind=Kind.LIVELINESS, doc="liveliness token of each ready service"
 )

@@ -23,4 +23,4 @@ class LogRecord(Message, frozen=True, kw_only=True):
     logger: str = ""
 
 
-LOG = Topic("log/*", LogRecord, doc="log records, one key per service")
+LOG: Topic[LogRecord, None] = Topic("log/*", LogRecord, doc="log records, one key per service")

@@ -22,7 +22,7 @@ class ObjectObservations(Message, frozen=True, kw_only=True):
     objects: tuple[ObjectObservation, ...] = ()
 
 
-PERCEPTION_OBJECTS = Topic(
+PERCEPTION_OBJECTS: Topic[ObjectObservations, None] = Topic(
     "perception/objects",
     ObjectObservations,
     doc="world-frame object poses from markers, with uncertainty",

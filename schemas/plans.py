@@ -47,7 +47,7 @@ class PlanReply(Message, frozen=True, kw_only=True):
     cached: bool = False
 
 
-PLANNER_PLAN = Topic(
+PLANNER_PLAN: Topic[PlanRequest, PlanReply] = Topic(
     "planner/plan",
     PlanRequest,
     kind=Kind.QUERYABLE,

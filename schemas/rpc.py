@@ -24,4 +24,6 @@ class Exchange(Message, frozen=True, kw_only=True):
     reply: Any = None
 
 
-RPC_EXCHANGE = Topic("rpc/*", Exchange, doc="each service's answered requests, with replies")
+RPC_EXCHANGE: Topic[Exchange, None] = Topic(
+    "rpc/*", Exchange, doc="each service's answered requests, with replies"
+)

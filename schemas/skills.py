@@ -49,15 +49,17 @@ class SkillCancelled(Message, frozen=True, kw_only=True):
     step: int  # sim step at which it stopped
 
 
-SIM_SKILL = Topic(
+SIM_SKILL: Topic[SkillCall, SkillAccepted] = Topic(
     "sim/skill",
     SkillCall,
     kind=Kind.QUERYABLE,
     reply=SkillAccepted,
     doc="skill call -> accepted or typed error",
 )
-SIM_SKILL_EVENTS = Topic("sim/skill/events", SkillEvent, doc="skill lifecycle")
-SIM_SKILL_CANCEL = Topic(
+SIM_SKILL_EVENTS: Topic[SkillEvent, None] = Topic(
+    "sim/skill/events", SkillEvent, doc="skill lifecycle"
+)
+SIM_SKILL_CANCEL: Topic[SkillCancel, SkillCancelled] = Topic(
     "sim/skill/cancel",
     SkillCancel,
     kind=Kind.QUERYABLE,

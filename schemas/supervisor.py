@@ -37,7 +37,7 @@ class SupervisorStatus(Message, frozen=True, kw_only=True):
     services: tuple[ServiceStatus, ...]
 
 
-SUPERVISOR_STATUS = Topic(
+SUPERVISOR_STATUS: Topic[StatusQuery, SupervisorStatus] = Topic(
     "supervisor/status",
     StatusQuery,
     kind=Kind.QUERYABLE,

@@ -73,16 +73,18 @@ class StateUpdate(Message, frozen=True, kw_only=True):
     source: str = ""
 
 
-KB_STATE = Topic("kb/state", WorldState, doc="latest world state (latched)")
-KB_DELTA = Topic("kb/delta", WorldDelta, doc="typed delta per revision")
-KB_QUERY = Topic(
+KB_STATE: Topic[WorldState, None] = Topic(
+    "kb/state", WorldState, doc="latest world state (latched)"
+)
+KB_DELTA: Topic[WorldDelta, None] = Topic("kb/delta", WorldDelta, doc="typed delta per revision")
+KB_QUERY: Topic[StateQuery, WorldState] = Topic(
     "kb/query",
     StateQuery,
     kind=Kind.QUERYABLE,
     reply=WorldState,
     doc="state or matching facts at the latest revision",
 )
-KB_UPDATE = Topic(
+KB_UPDATE: Topic[StateUpdate, WorldDelta] = Topic(
     "kb/update",
     StateUpdate,
     kind=Kind.QUERYABLE,

@@ -23,7 +23,7 @@ import queue
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 import msgspec
 
@@ -35,6 +35,9 @@ from services.runtime.codec import DecodeError, decode, encode
 log = logging.getLogger("refplan.bus")
 
 RETRY_PERIOD_S = 0.2
+
+M = TypeVar("M")  # a topic's message (or request) type
+R = TypeVar("R")  # a queryable's success reply type
 
 RawCallback = Callable[[str, bytes], None]
 # A raw request handler returns (ok, payload): ok=False means payload is an ErrorReply.
@@ -149,14 +152,14 @@ class Bus(abc.ABC):
     def _close_transport(self) -> None: ...
 
     # -- typed layer ----------------------------------------------------------------------
-    def key(self, topic: Topic, *fill: str) -> str:
+    def key(self, topic: Topic[Any, Any], *fill: str) -> str:
         return topic.key(self.namespace, *fill)
 
-    def publish(self, topic: Topic, message: Any, *fill: str) -> None:
+    def publish(self, topic: Topic[M, Any], message: M, *fill: str) -> None:
         self.put_raw(self.key(topic, *fill), encode(message))
 
     def subscribe(
-        self, topic: Topic, callback: Callable[[Any, str], None], *fill: str
+        self, topic: Topic[M, Any], callback: Callable[[M, str], None], *fill: str
     ) -> Declaration:
         """Deliver decoded messages of `topic` to `callback(message, key)`."""
 
@@ -171,7 +174,7 @@ class Bus(abc.ABC):
 
         return self.subscribe_raw(self.key(topic, *fill), on_sample)
 
-    def serve(self, topic: Topic, handler: Callable[[Any, str], Any], *fill: str) -> Declaration:
+    def serve(self, topic: Topic[M, R], handler: Callable[[M, str], R], *fill: str) -> Declaration:
         """Answer requests of `topic` with `handler(request, key)` -> reply message."""
 
         def on_request(key: str, payload: bytes) -> tuple[bool, bytes]:
@@ -214,7 +217,7 @@ class Bus(abc.ABC):
         )
         self.publish(RPC_EXCHANGE, exchange, self.service or "anonymous")
 
-    def request(self, topic: Topic, request: Any, *fill: str, timeout_s: float = 5.0) -> Any:
+    def request(self, topic: Topic[M, R], request: M, *fill: str, timeout_s: float = 5.0) -> R:
         """Send `request`, return the decoded reply, or raise RequestError (typed):
         UNAVAILABLE when nothing serves the key (the query ends at once), TIMEOUT when a
         server took it but did not answer in time."""
@@ -236,7 +239,8 @@ class Bus(abc.ABC):
         ok, payload = answer
         try:
             if ok:
-                return decode(payload, topic.reply)
+                reply: R = decode(payload, topic.reply)
+                return reply
             raise RequestError(decode(payload, ErrorReply))
         except DecodeError as error:
             raise RequestError(
@@ -245,12 +249,12 @@ class Bus(abc.ABC):
 
     def request_until_served(
         self,
-        topic: Topic,
-        request: Any,
+        topic: Topic[M, R],
+        request: M,
         *fill: str,
         timeout_s: float = 5.0,
         patience_s: float = 30.0,
-    ) -> Any:
+    ) -> R:
         """`request`, retried while the server is missing or silent (it may be restarting)
         for up to `patience_s`; any other error is raised at once."""
         deadline = time.monotonic() + patience_s
