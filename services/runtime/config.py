@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tomllib
+import typing
 from pathlib import Path
 from typing import Any, TypeVar
 
 import msgspec
+import msgspec.inspect as mi
 
 T = TypeVar("T")
 
@@ -64,14 +67,87 @@ def namespace() -> str:
 
 
 def load_toml(path: Path, config_type: type[T]) -> T:
-    """Load a TOML file into a config Struct (which should set `forbid_unknown_fields`)."""
+    """Load a TOML file into a config type whose Structs all set `forbid_unknown_fields`
+    (checked: a config that would accept a misspelled key is a bug). Errors name the
+    file, the key (as a path, `$.disturbances[0].when`) and the bad value."""
+    _require_closed(config_type)
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ConfigError(f"{path}: cannot read: {error}") from None
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{path}: {error}") from None
+    if typing.get_origin(config_type) is dict:
+        # A file of named tables: convert table by table, so errors name the table
+        # (msgspec's own paths say `$[...]` for dict keys).
+        _, table_type = typing.get_args(config_type)
+        return typing.cast(
+            T, {name: _convert(path, raw[name], table_type, f"$.{name}") for name in raw}
+        )
+    loaded: T = _convert(path, raw, config_type, "$")
+    return loaded
+
+
+def _convert(path: Path, raw: Any, config_type: Any, where: str) -> Any:
     try:
         return msgspec.convert(raw, config_type, str_keys=True)
     except msgspec.ValidationError as error:
-        raise ConfigError(f"{path}: {error}") from None
+        message = str(error).replace("`$", f"`{where}", 1) if where != "$" else str(error)
+        if " - at `" not in message:
+            message += f" - at `{where}`"
+        raise ConfigError(f"{path}: {message}{_quoted_value(raw, str(error))}") from None
+
+
+def _quoted_value(raw: Any, message: str) -> str:
+    """`, got <value>` for the value at the `$...` path a msgspec error names, if any."""
+    _, _, where = message.rpartition(" - at `")
+    if not where.startswith("$"):
+        return ""
+    value = raw
+    for step in re.findall(r"\.([^.\[`]+)|\[(\d+)\]", where.rstrip("`")):
+        name, index = step
+        try:
+            value = value[int(index)] if index else value[name]
+        except (KeyError, IndexError, TypeError):
+            return ""
+    text = repr(value)
+    return f", got {text[:120]}{'...' if len(text) > 120 else ''}"
+
+
+_CLOSED: set[Any] = set()  # config types already checked
+
+
+def _require_closed(config_type: Any) -> None:
+    if config_type in _CLOSED:
+        return
+
+    def visit(info: mi.Type, seen: set[type]) -> None:
+        match info:
+            case mi.StructType(cls=cls) if cls not in seen:
+                seen.add(cls)
+                if not info.forbid_unknown_fields:
+                    raise TypeError(f"config type {cls.__qualname__} must forbid unknown fields")
+                for field in info.fields:
+                    visit(field.type, seen)
+            case mi.UnionType(types=types):
+                for member in types:
+                    visit(member, seen)
+            case (
+                mi.ListType(item_type=t)
+                | mi.SetType(item_type=t)
+                | mi.FrozenSetType(item_type=t)
+                | mi.VarTupleType(item_type=t)
+            ):
+                visit(t, seen)
+            case mi.TupleType(item_types=types):
+                for member in types:
+                    visit(member, seen)
+            case mi.DictType(value_type=t):
+                visit(t, seen)
+            case mi.Metadata(type=t):
+                visit(t, seen)
+
+    visit(mi.type_info(config_type), set())
+    _CLOSED.add(config_type)

@@ -23,17 +23,32 @@ names the file, the scenario and the key.
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
+from typing import Annotated, Literal
 
+import msgspec
+
+from services.runtime.config import ConfigError, load_toml
 from services.scenarios.errors import CatalogueError
 
 ANY = "any"
-_SCENARIO_KEYS = frozenset({"title", "problem", "optimal_steps", "goals"})
-_GOAL_KEYS = frozenset({"action", "arguments"})
+
+ObjectNames = Annotated[list[str], msgspec.Meta(min_length=1)]
+
+
+class _GoalTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    action: str
+    arguments: dict[str, Literal["any"] | ObjectNames]
+
+
+class _ScenarioTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    title: str
+    problem: str
+    goals: Annotated[list[_GoalTable], msgspec.Meta(min_length=1)]
+    optimal_steps: Annotated[int, msgspec.Meta(ge=0)] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,49 +80,23 @@ def load_catalogue(path: str | Path) -> dict[str, Scenario]:
     """Every scenario of the catalogue at ``path``, in file order."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as error:
-        raise CatalogueError(f"{path}: cannot read the catalogue: {error}") from None
-    return {name: _scenario(path, name, table) for name, table in data.items()}
+        tables = load_toml(path, dict[str, _ScenarioTable])
+    except ConfigError as error:
+        raise CatalogueError(str(error)) from None
+    return {
+        name: Scenario(
+            name=name,
+            title=table.title,
+            problem=path.parent / table.problem,
+            goals=tuple(_goal(goal) for goal in table.goals),
+            optimal_steps=table.optimal_steps,
+        )
+        for name, table in tables.items()
+    }
 
 
-def _scenario(path: Path, name: str, table: object) -> Scenario:
-    where = f"{path}: [{name}]"
-    if not isinstance(table, dict):
-        raise CatalogueError(f"{where}: expected a table, got {table!r}")
-    unknown = set(table) - _SCENARIO_KEYS
-    if unknown:
-        raise CatalogueError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
-    for key in ("title", "problem", "goals"):
-        if key not in table:
-            raise CatalogueError(f"{where}: missing key {key!r}")
-    steps = table.get("optimal_steps")
-    if steps is not None and (not isinstance(steps, int) or steps < 0):
-        raise CatalogueError(f"{where}: optimal_steps must be an integer >= 0, got {steps!r}")
-    goals = table["goals"]
-    if not isinstance(goals, list) or not goals:
-        raise CatalogueError(f"{where}: goals must be a non-empty array of tables")
-    return Scenario(
-        name=name,
-        title=str(table["title"]),
-        problem=path.parent / str(table["problem"]),
-        goals=tuple(_goal(f"{where}.goals[{i}]", goal) for i, goal in enumerate(goals)),
-        optimal_steps=steps,
-    )
-
-
-def _goal(where: str, table: object) -> TargetGoal:
-    if not isinstance(table, dict) or set(table) != _GOAL_KEYS:
-        raise CatalogueError(f"{where}: expected a table with keys action and arguments")
-    arguments: dict[str, frozenset[str] | None] = {}
-    for name, value in table["arguments"].items():
-        if value == ANY:
-            arguments[name] = None
-        elif isinstance(value, list) and value and all(isinstance(v, str) for v in value):
-            arguments[name] = frozenset(value)
-        else:
-            raise CatalogueError(
-                f"{where}.arguments.{name}: expected {ANY!r} or a non-empty list of "
-                f"object names, got {value!r}"
-            )
-    return TargetGoal(action=str(table["action"]), arguments=MappingProxyType(arguments))
+def _goal(table: _GoalTable) -> TargetGoal:
+    arguments = {
+        name: None if value == ANY else frozenset(value) for name, value in table.arguments.items()
+    }
+    return TargetGoal(action=table.action, arguments=MappingProxyType(arguments))

@@ -22,7 +22,7 @@ LIBRARIES: dict[str, frozenset[str]] = {
     "runtime": frozenset(),
     "pddl": frozenset(),
     "world": frozenset({"pddl", "runtime"}),
-    "scenarios": frozenset({"pddl"}),
+    "scenarios": frozenset({"pddl", "runtime"}),
 }
 PROCESSES = frozenset(
     {"kb", "goals", "planner", "executor", "skills", "recorder", "supervisor", "sim", "perception"}

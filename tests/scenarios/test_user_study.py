@@ -65,11 +65,14 @@ def test_target_goal_accepts_only_listed_objects():
     [
         (
             '[a]\ntitle="t"\nproblem="p"\ncolour=1\ngoals=[{action="x", arguments={}}]',
-            "unknown key",
+            r"unknown field `colour` - at `\$\.a`",
         ),
-        ('[a]\ntitle="t"\nproblem="p"\ngoals=[]', "non-empty"),
-        ('[a]\ntitle="t"\nproblem="p"\ngoals=[{action="x", arguments={y=[]}}]', "arguments.y"),
-        ('[a]\ntitle="t"\ngoals=[{action="x", arguments={}}]', "missing key 'problem'"),
+        ('[a]\ntitle="t"\nproblem="p"\ngoals=[]', r"length >= 1 - at `\$\.a\.goals`, got \[\]"),
+        (
+            '[a]\ntitle="t"\nproblem="p"\ngoals=[{action="x", arguments={y=[]}}]',
+            r"at `\$\.a\.goals\[0\]\.arguments",
+        ),
+        ('[a]\ntitle="t"\ngoals=[{action="x", arguments={}}]', "missing required field `problem`"),
     ],
 )
 def test_malformed_catalogue_says_where(tmp_path, text, complaint):
@@ -77,4 +80,4 @@ def test_malformed_catalogue_says_where(tmp_path, text, complaint):
     path.write_text(text, encoding="utf-8")
     with pytest.raises(CatalogueError, match=complaint) as info:
         load_catalogue(path)
-    assert str(path) in str(info.value) and "[a]" in str(info.value)
+    assert str(path) in str(info.value) and "$.a" in str(info.value)
