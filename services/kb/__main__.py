@@ -10,7 +10,8 @@ from pathlib import Path
 from services.kb.journal import Journal
 from services.kb.knowledge import KnowledgeBase
 from services.kb.regions import load_region_map
-from services.kb.service import KbService, resume
+from services.kb.service import KbService, resume_run
+from services.kb.simtime import DEFAULT_MAX_LEAD_NS, NS_PER_S
 from services.pddl import PddlError, load_domain, load_problem
 from services.runtime.config import ConfigError
 from services.runtime.lifecycle import ServiceContext, run_service
@@ -43,8 +44,26 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         metavar="N",
         help="write a snapshot every N revisions (default: %(default)s)",
     )
+    parser.add_argument(
+        "--max-stamp-lead-s",
+        type=_non_negative_float,
+        default=DEFAULT_MAX_LEAD_NS / NS_PER_S,
+        metavar="S",
+        help="refuse an update stamped more than S seconds of sim time ahead of the time "
+        "the kb knows from the robot's clock and skill events (default: %(default)g)",
+    )
     parser.add_argument("--name", default="kb", help="service name (default: %(default)s)")
     return parser.parse_args(argv)
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0 <= value < 1e9:  # also refuses nan and inf
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1e9), got {text}")
+    return value
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,16 +78,20 @@ def main(argv: list[str] | None = None) -> int:
 
     def serve(ctx: ServiceContext) -> None:
         kb = KnowledgeBase(domain, problem)
+        stamp_ns = 0
         journal = Journal(args.run_dir / "kb", args.snapshot_every) if args.run_dir else None
         if journal is not None:
             ctx.at_close(journal.close)
-            kb = resume(kb, journal)
+            resumed = resume_run(kb, journal)
+            kb, stamp_ns = resumed.kb, resumed.stamp_ns
         service = KbService(
             ctx.bus,
             kb,
             journal=journal,
             region_map=region_map,
             run_id=os.environ.get("REFPLAN_RUN_ID", ""),
+            stamp_ns=stamp_ns,
+            max_lead_ns=round(args.max_stamp_lead_s * NS_PER_S),
         )
         service.start()
         ctx.ready()

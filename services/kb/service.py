@@ -1,11 +1,22 @@
 """The kb service: the bus adapter of `KnowledgeBase` (queries, updates, observations,
-skill events in; deltas and states out)."""
+skill events and the clock in; deltas and states out).
+
+Rules:
+- Write-ahead: a change is journalled before the state changes in memory and before its
+  delta is published. A journal that cannot be written refuses the change
+  (`ErrorCode.UNAVAILABLE`, so a writer that retries gets it in once the disk has room) and
+  the kb goes on serving its last good revision, the one it resumes at after a restart.
+- Errors are classified by their type (`services.kb.errors`), never by their text.
+- Sim time: see `simtime`; an update stamped too far in the future is refused.
+"""
 
 from __future__ import annotations
 
 import logging
 from collections.abc import Iterable
+from dataclasses import dataclass
 
+from schemas.clock import CLOCK, Clock
 from schemas.errors import ErrorCode
 from schemas.perception import PERCEPTION_OBJECTS, ObjectObservations
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
@@ -20,9 +31,11 @@ from schemas.world import (
     WorldDelta,
     WorldState,
 )
-from services.kb.journal import Journal
-from services.kb.knowledge import Change, KbError, KnowledgeBase
+from services.kb.errors import FutureStamp, JournalWriteError, KbError, StaleUpdate
+from services.kb.journal import Journal, RunningSkillRecord
+from services.kb.knowledge import KnowledgeBase, Proposal, RunningSkill
 from services.kb.regions import PlacementTracker, RegionMap
+from services.kb.simtime import DEFAULT_MAX_LEAD_NS, SimTime
 from services.pddl import Fact, State
 from services.runtime.bus import Bus, ServiceError
 from services.world.facts import from_wire, to_wire
@@ -39,12 +52,14 @@ class KbService:
         journal: Journal | None = None,
         region_map: RegionMap | None = None,
         run_id: str = "",
+        stamp_ns: int = 0,
+        max_lead_ns: int = DEFAULT_MAX_LEAD_NS,
     ) -> None:
         self.bus = bus
         self.kb = kb
         self.journal = journal
         self.run_id = run_id
-        self.stamp_ns = 0
+        self.time = SimTime(stamp_ns=stamp_ns, max_lead_ns=max_lead_ns)
         self.tracker = PlacementTracker(region_map) if region_map else None
         if self.tracker is not None:
             self._seed_tracker()
@@ -53,9 +68,14 @@ class KbService:
         self.bus.serve(KB_QUERY, self.on_query)
         self.bus.serve(KB_UPDATE, self.on_update)
         self.bus.subscribe(SIM_SKILL_EVENTS, self.on_skill_event)
+        self.bus.subscribe(CLOCK, self.on_clock)
         if self.tracker is not None:
             self.bus.subscribe(PERCEPTION_OBJECTS, self.on_observations)
         self.bus.publish(KB_STATE, self.world_state())
+
+    @property
+    def stamp_ns(self) -> int:
+        return self.time.stamp_ns
 
     # -- views ---------------------------------------------------------------------------
     def world_state(self, facts: list[Fact] | None = None) -> WorldState:
@@ -76,31 +96,35 @@ class KbService:
         try:
             return self.world_state(self.kb.matching(query.predicate, tuple(query.args)))
         except KbError as error:
-            raise ServiceError(ErrorCode.INVALID, str(error)) from None
+            raise ServiceError(error_code(error), str(error)) from None
 
     def on_update(self, update: StateUpdate, _key: str) -> WorldDelta:
-        self.stamp_ns = max(self.stamp_ns, update.stamp_ns)
         try:
-            change = self.kb.apply(
+            stamp_ns = self.time.check(update.stamp_ns, f"update from {update.source!r}")
+            proposal = self.kb.propose(
                 from_wire(update.add), from_wire(update.remove), base_revision=update.base_revision
             )
+            if proposal is None:
+                self.time.follow(stamp_ns)
+                return WorldDelta(
+                    stamp_ns=stamp_ns,
+                    revision=self.kb.revision,
+                    cause=update.cause,
+                    source=update.source,
+                    run_id=self.run_id,
+                )
+            return self._commit(proposal, stamp_ns, update.cause, update.source)
         except KbError as error:
-            code = ErrorCode.CONFLICT if "stale update" in str(error) else ErrorCode.INVALID
-            raise ServiceError(code, str(error)) from None
-        if change is None:
-            return WorldDelta(
-                stamp_ns=self.stamp_ns,
-                revision=self.kb.revision,
-                cause=update.cause,
-                source=update.source,
-                run_id=self.run_id,
-            )
-        return self._publish(change, update.cause, update.source)
+            raise ServiceError(error_code(error), str(error)) from None
+
+    def on_clock(self, clock: Clock, _key: str) -> None:
+        self.time.follow(clock.stamp_ns)
 
     def on_skill_event(self, event: SkillEvent, _key: str) -> None:
-        """Track the running skill, so the changes it makes are judged expected. Its
-        effects themselves arrive as updates from whoever runs the skill."""
-        self.stamp_ns = max(self.stamp_ns, event.stamp_ns)
+        """Track the running skill, so the changes it makes are judged expected (also
+        after a restart: the running skill is journalled). Its effects themselves arrive as
+        updates from whoever runs the skill."""
+        self.time.follow(event.stamp_ns)
         try:
             match event.status:
                 case SkillStatus.STARTED:
@@ -109,10 +133,18 @@ class KbService:
                     self.kb.skill_ended(event.skill_id)
         except KbError as error:
             log.warning("ignoring skill event %s: %s", event.skill_id, error)
+            return
+        if self.journal is not None:
+            self.journal.save_running(_running_record(self.kb.running))
 
     def on_observations(self, frame: ObjectObservations, _key: str) -> None:
         assert self.tracker is not None
-        self.stamp_ns = max(self.stamp_ns, frame.stamp_ns)
+        try:
+            stamp_ns = self.time.check(frame.stamp_ns, f"observations of camera {frame.camera!r}")
+        except FutureStamp as error:
+            log.warning("ignoring observations: %s", error)
+            return
+        self.time.follow(stamp_ns)
         fluent = self.tracker.region_map.fluent
         for observation in frame.objects:
             if observation.object not in self.kb.problem.all_objects():
@@ -126,29 +158,37 @@ class KbService:
             if held is not None and self.tracker.region_map.region_of(held) is None:
                 continue  # carried or held: its place is the holder, not what the camera sees
             base = self.tracker.observe(observation.object, observation.pose.position)
-            if base is not None:
-                self._apply(
-                    [Fact(fluent, (observation.object, base))],
-                    [],
-                    DeltaCause.PERCEPTION,
-                    "perception",
-                )
+            if base is not None and not self._apply(
+                [Fact(fluent, (observation.object, base))],
+                [],
+                DeltaCause.PERCEPTION,
+                "perception",
+            ):
+                # Not made: the tracker must confirm the move again, not believe it made.
+                self.tracker.believe(observation.object, held)
 
     # -- outputs -------------------------------------------------------------------------
     def _apply(
         self, add: Iterable[Fact], remove: Iterable[Fact], cause: DeltaCause, source: str
-    ) -> None:
+    ) -> bool:
+        """Make a change of the kb's own inputs; whether the state now holds it."""
         try:
-            change = self.kb.apply(add, remove)
+            proposal = self.kb.propose(add, remove)
+            if proposal is not None:
+                self._commit(proposal, self.stamp_ns, cause, source)
         except KbError as error:
             log.warning("%s change rejected: %s", cause.value, error)
-            return
-        if change is not None:
-            self._publish(change, cause, source)
+            return False
+        return True
 
-    def _publish(self, change: Change, cause: DeltaCause, source: str) -> WorldDelta:
+    def _commit(
+        self, proposal: Proposal, stamp_ns: int, cause: DeltaCause, source: str
+    ) -> WorldDelta:
+        """Journal, then change the state, then publish; raises JournalWriteError with
+        nothing changed if the journal cannot be written."""
+        change = proposal.change
         delta = WorldDelta(
-            stamp_ns=self.stamp_ns,
+            stamp_ns=stamp_ns,
             revision=change.revision,
             added=to_wire(change.added),
             removed=to_wire(change.removed),
@@ -158,9 +198,16 @@ class KbService:
             source=source,
             run_id=self.run_id,
         )
+        if self.journal is not None:
+            try:
+                self.journal.append(delta)
+            except JournalWriteError as error:
+                log.error("refusing a %s change: %s", cause.value, error)
+                raise
+        self.kb.commit(proposal)
+        self.time.follow(stamp_ns)
         state = self.world_state()
         if self.journal is not None:
-            self.journal.append(delta)
             self.journal.snapshot(state)
         if self.tracker is not None:
             self._seed_tracker(change.added)
@@ -177,17 +224,61 @@ class KbService:
                 self.tracker.believe(fact.args[0], fact.args[-1])
 
 
-def resume(kb: KnowledgeBase, journal: Journal) -> KnowledgeBase:
-    """The knowledge base as the journal left it (unchanged if the journal is empty)."""
+def error_code(error: KbError) -> ErrorCode:
+    """The reply code of a refusal, by its kind."""
+    match error:
+        case StaleUpdate():
+            return ErrorCode.CONFLICT
+        case JournalWriteError():
+            return ErrorCode.UNAVAILABLE
+        case _:
+            return ErrorCode.INVALID
+
+
+def _running_record(running: RunningSkill | None) -> RunningSkillRecord | None:
+    if running is None:
+        return None
+    return RunningSkillRecord(
+        skill_id=running.skill_id,
+        adds=to_wire(sorted(running.adds)),
+        deletes=to_wire(sorted(running.deletes)),
+    )
+
+
+@dataclass(frozen=True)
+class Resumed:
+    """What a restarted kb starts from: its knowledge and the sim time it had reached."""
+
+    kb: KnowledgeBase
+    stamp_ns: int
+
+
+def resume_run(kb: KnowledgeBase, journal: Journal) -> Resumed:
+    """The knowledge base as the journal left it (unchanged if the journal is empty): its
+    state, revision, sim time and the running skill's expected effects."""
     snapshot, deltas = journal.load()
-    state, revision = kb.state, kb.revision
+    state, revision, stamp_ns = kb.state, kb.revision, 0
     if snapshot is not None:
         state, revision = State(from_wire(snapshot.facts)), snapshot.revision
+        stamp_ns = snapshot.stamp_ns
     for delta in deltas:
         if delta.revision != revision + 1:
             raise KbError(
                 f"{journal.folder}: journal jumps from revision {revision} to {delta.revision}"
             )
         state = state.apply(from_wire(delta.added), from_wire(delta.removed))
-        revision = delta.revision
-    return KnowledgeBase(kb.domain, kb.problem, state=state, revision=revision)
+        revision, stamp_ns = delta.revision, max(stamp_ns, delta.stamp_ns)
+    resumed = KnowledgeBase(kb.domain, kb.problem, state=state, revision=revision)
+    running = journal.load_running()
+    if running is not None:
+        resumed.running = RunningSkill(
+            skill_id=running.skill_id,
+            adds=frozenset(from_wire(running.adds)),
+            deletes=frozenset(from_wire(running.deletes)),
+        )
+    return Resumed(kb=resumed, stamp_ns=stamp_ns)
+
+
+def resume(kb: KnowledgeBase, journal: Journal) -> KnowledgeBase:
+    """`resume_run` without the sim time."""
+    return resume_run(kb, journal).kb

@@ -6,6 +6,7 @@ import pytest
 
 from services.kb.knowledge import KnowledgeBase
 from services.pddl import Domain, Problem, load_domain, load_problem
+from tests.kb.tiny_disk import tiny_disk  # noqa: F401  (a fixture for the tests here)
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = Path(__file__).parent / "data"

@@ -58,3 +58,21 @@ def test_region_map_errors_name_file_and_value(tmp_path: Path) -> None:
     path.write_text('[[regions]]\nbase = "a"\nmin = [0,0,0]\n')
     with pytest.raises(ConfigError, match=r"bad\.toml"):
         load_region_map(path)
+
+
+@pytest.mark.parametrize(
+    ("text", "where"),
+    [
+        ('margn_m = 0.1\n[[regions]]\nbase = "a"\nmin_m = [0,0,0]\nmax_m = [1,1,1]\n', "`margn_m`"),
+        (
+            '[[regions]]\nbase = "a"\nmin_m = [0,0,0]\nmax_m = [1,1,1]\ncolour = "red"\n',
+            "`$.regions[0]`",
+        ),
+    ],
+)
+def test_unknown_keys_are_refused_at_every_level(tmp_path: Path, text: str, where: str) -> None:
+    path = tmp_path / "typo.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match="unknown field") as error:
+        load_region_map(path)
+    assert str(path) in str(error.value) and where in str(error.value)

@@ -15,7 +15,7 @@ from schemas.world import KB_DELTA, KB_QUERY, KB_UPDATE, DeltaCause, Fact, State
 from services.kb.journal import Journal
 from services.kb.knowledge import KnowledgeBase
 from services.kb.regions import load_region_map
-from services.kb.service import KbService, resume
+from services.kb.service import KbService, resume_run
 from services.pddl import Domain, Problem
 from services.runtime.bus import RequestError
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
@@ -34,9 +34,13 @@ class Rig:
         self.deltas: list = []
         self.client.subscribe(KB_DELTA, lambda delta, key: self.deltas.append(delta))
         self.journal = Journal(run_dir / "kb", snapshot_every=2)
-        kb = resume(KnowledgeBase(domain, problem), self.journal)
+        resumed = resume_run(KnowledgeBase(domain, problem), self.journal)
         self.service = KbService(
-            self.kb_bus, kb, journal=self.journal, region_map=load_region_map(REGIONS)
+            self.kb_bus,
+            resumed.kb,
+            journal=self.journal,
+            region_map=load_region_map(REGIONS),
+            stamp_ns=resumed.stamp_ns,
         )
         self.service.start()
 
