@@ -18,6 +18,7 @@ from schemas.health import HEALTH
 from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
+from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
@@ -42,6 +43,8 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     EXECUTOR_GOAL,
     EXECUTOR_EVENTS,
     SUPERVISOR_STATUS,
+    RECORDER_STATUS,
+    RECORDER_STATUS_QUERY,
     RPC_EXCHANGE,
     HEALTH,
     LOG,

@@ -1,7 +1,9 @@
 """`refplan inspect`: what a recording holds: channels, counts, sim-time range, metadata.
 
 A recording that was not finished (the recorder was killed) has no summary; it is read by
-recovery up to its last complete chunk, and the output says so.
+recovery up to its last complete chunk, and the output says so. A run recorded in several
+part files (`<run>.mcap`, `<run>.part2.mcap`, ...) is shown as one recording, given any of
+its parts, with a line per part.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import msgspec
 
 from services.recorder.errors import RecordingReadError
 from services.recorder.recovery import Completeness
-from services.recorder.summary import RecordingSummary, summarize
+from services.recorder.summary import RecordingSummary, summarize_run
 
 NAME = "inspect"
 HELP = "Show the channels, message counts, sim-time range and metadata of a recording."
@@ -32,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     try:
-        summary = summarize(args.file)
+        summary = summarize_run(args.file)
     except RecordingReadError as error:
         print(f"refplan inspect: {error}", file=sys.stderr)
         return 2
@@ -51,6 +53,19 @@ def format_seconds(stamp_ns: int) -> str:
 
 def format_summary(summary: RecordingSummary) -> str:
     lines = [f"{summary.path}  ({summary.size_bytes} bytes)"]
+    if summary.parts:
+        lines.append(
+            f"parts:     {len(summary.parts)} files joined as one recording, "
+            f"{summary.duplicates} messages recorded twice counted once"
+        )
+        for part in summary.parts:
+            state = part.completeness.value
+            if part.stop_reason:
+                state += f" ({part.stop_reason})"
+            lines.append(
+                f"  {part.path}: {part.message_count} messages "
+                f"({part.duplicates} duplicates), {state}"
+            )
     if summary.completeness is Completeness.FINISHED:
         lines.append("state:     finished (summary and index present)")
     else:

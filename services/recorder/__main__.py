@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from services.recorder.parts import next_part
 from services.recorder.provenance import metadata_records
 from services.recorder.service import (
     DEFAULT_FLUSH_PERIOD_S,
@@ -137,14 +138,6 @@ def config_from_args(args: argparse.Namespace, started_at: datetime.datetime) ->
         chunk_size_bytes=args.chunk_kib * 1024,
         flush_period_s=args.flush_period_s,
     )
-
-
-def next_part(path: Path) -> Path:
-    """`<run>.mcap` exists: the first free `<run>.part<N>.mcap`, N >= 2."""
-    number = 2
-    while (candidate := path.with_name(f"{path.stem}.part{number}{path.suffix}")).exists():
-        number += 1
-    return candidate
 
 
 def main(argv: list[str] | None = None) -> int:

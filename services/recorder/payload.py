@@ -67,8 +67,8 @@ class Stamper:
     """Log times of a stream of payloads: their own stamp, else the last stamp seen (0 at
     first). Never reads a clock."""
 
-    def __init__(self) -> None:
-        self.last_stamp_ns = 0
+    def __init__(self, last_stamp_ns: int = 0) -> None:
+        self.last_stamp_ns = last_stamp_ns
 
     def log_time_ns(self, info: PayloadInfo) -> int:
         if info.stamp_ns is not None:

@@ -23,6 +23,7 @@ from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import MCAP0_MAGIC
 
+from services.recorder.capture import SOURCE_METADATA_KEY
 from services.recorder.errors import RecordingReadError
 
 # Ways a torn record surfaces from the `mcap` reader's layers: short reads (EndOfFile,
@@ -43,6 +44,7 @@ class RecordedChannel:
     schema_name: str = ""  # "" when the channel has no schema
     schema_encoding: str = ""
     schema_data: bytes = field(default=b"", repr=False)
+    source: str = ""  # the publisher of the channel's samples, "" when unknown
 
 
 @dataclass(frozen=True, slots=True)
@@ -158,8 +160,9 @@ class RecordingScan:
 
 
 def _channel(record: Channel, schema: Schema | None) -> RecordedChannel:
+    source = record.metadata.get(SOURCE_METADATA_KEY, "")
     if schema is None:
-        return RecordedChannel(record.id, record.topic, record.message_encoding)
+        return RecordedChannel(record.id, record.topic, record.message_encoding, source=source)
     return RecordedChannel(
         record.id,
         record.topic,
@@ -167,6 +170,7 @@ def _channel(record: Channel, schema: Schema | None) -> RecordedChannel:
         schema_name=schema.name,
         schema_encoding=schema.encoding,
         schema_data=schema.data,
+        source=source,
     )
 
 

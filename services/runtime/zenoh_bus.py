@@ -2,13 +2,20 @@
 
 Zenoh calls back on its own threads; every callback here only hands the sample to the
 bus's dispatcher, so service logic never runs concurrently with itself.
+
+Every key is published through an advanced publisher that caches its last
+`PUBLISHER_CACHE_SAMPLES` samples and numbers them: a recorder that restarts fetches what
+it missed from those caches and tells samples apart by their number
+(`services.recorder.capture`). Plain subscribers see plain samples.
 """
 
 from __future__ import annotations
 
 import contextlib
+import threading
 
 import zenoh
+import zenoh.ext
 
 from schemas.base import DEFAULT_NAMESPACE
 from services.runtime.bus import (
@@ -19,6 +26,9 @@ from services.runtime.bus import (
     RawHandler,
 )
 from services.runtime.config import client_config_json
+
+# Per key: at the clock's 20 Hz, more than 12 s of ticks; far more of every rarer message.
+PUBLISHER_CACHE_SAMPLES = 256
 
 
 class _Declared(Declaration):
@@ -42,6 +52,8 @@ class ZenohBus(Bus):
         super().__init__(namespace=namespace, service=service)
         self.session = zenoh.open(zenoh.Config.from_json5(config_json or client_config_json()))
         self._declared: list[_Declared] = []
+        self._publishers: dict[str, zenoh.ext.AdvancedPublisher] = {}
+        self._publishers_lock = threading.Lock()
         self._closed = False
 
     def _keep(self, entity: object) -> Declaration:
@@ -50,7 +62,17 @@ class ZenohBus(Bus):
         return declared
 
     def put_raw(self, key: str, payload: bytes) -> None:
-        self.session.put(key, payload)
+        with self._publishers_lock:  # publishers are used from several threads
+            publisher = self._publishers.get(key)
+            if publisher is None:
+                publisher = zenoh.ext.declare_advanced_publisher(
+                    self.session,
+                    key,
+                    cache=zenoh.ext.CacheConfig(max_samples=PUBLISHER_CACHE_SAMPLES),
+                    sample_miss_detection=zenoh.ext.MissDetectionConfig(),
+                )
+                self._publishers[key] = publisher
+        publisher.put(payload)
 
     def subscribe_raw(self, pattern: str, callback: RawCallback) -> Declaration:
         submit = self.dispatcher.submit
@@ -120,6 +142,11 @@ class ZenohBus(Bus):
     def _close_transport(self) -> None:
         if not self._closed:
             self._closed = True
+            with self._publishers_lock:
+                publishers, self._publishers = list(self._publishers.values()), {}
+            for publisher in publishers:
+                with contextlib.suppress(zenoh.ZError):
+                    publisher.undeclare()
             self.session.close()  # type: ignore[no-untyped-call]
 
 
