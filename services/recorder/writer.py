@@ -145,7 +145,7 @@ class RunWriter:
         """Close the open chunk and hand it to the OS; a crash after this loses nothing
         written before."""
         if not self.finished:
-            self._mcap.flush()
+            self._mcap.flush()  # type: ignore[no-untyped-call]  # mcap leaves it untyped
 
     def finish(self) -> None:
         """Write the summary and indexes and close the file; a second call does nothing."""
@@ -153,7 +153,7 @@ class RunWriter:
             return
         self.finished = True
         try:
-            self._mcap.finish()
+            self._mcap.finish()  # type: ignore[no-untyped-call]  # mcap leaves it untyped
         finally:
             self._stream.close()
 

@@ -69,7 +69,10 @@ class ZenohBus(Bus):
                     self.session,
                     key,
                     cache=zenoh.ext.CacheConfig(max_samples=PUBLISHER_CACHE_SAMPLES),
-                    sample_miss_detection=zenoh.ext.MissDetectionConfig(),
+                    # Numbers the samples (no heartbeat): the origin a recorder keeps.
+                    sample_miss_detection=zenoh.ext.MissDetectionConfig(
+                        heartbeat=None, sporadic_heartbeat=None
+                    ),
                 )
                 self._publishers[key] = publisher
         publisher.put(payload)
@@ -146,7 +149,7 @@ class ZenohBus(Bus):
                 publishers, self._publishers = list(self._publishers.values()), {}
             for publisher in publishers:
                 with contextlib.suppress(zenoh.ZError):
-                    publisher.undeclare()
+                    publisher.undeclare()  # type: ignore[no-untyped-call]
             self.session.close()  # type: ignore[no-untyped-call]
 
 
