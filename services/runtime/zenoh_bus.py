@@ -6,7 +6,9 @@ bus's dispatcher, so service logic never runs concurrently with itself.
 Every key is published through an advanced publisher that caches its last
 `PUBLISHER_CACHE_SAMPLES` samples and numbers them: a recorder that restarts fetches what
 it missed from those caches and tells samples apart by their number
-(`services.recorder.capture`). Plain subscribers see plain samples.
+(`services.recorder.capture`). Plain subscribers see plain samples. A payload larger than
+`PUBLISHER_CACHE_MAX_PAYLOAD_BYTES` (a camera frame, a flood of garbage echoed back) is put
+plainly, uncached, so the caches stay bounded (at most 8 MiB per key).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from services.runtime.config import client_config_json
 
 # Per key: at the clock's 20 Hz, more than 12 s of ticks; far more of every rarer message.
 PUBLISHER_CACHE_SAMPLES = 256
+PUBLISHER_CACHE_MAX_PAYLOAD_BYTES = 32 * 1024
 
 
 class _Declared(Declaration):
@@ -62,6 +65,9 @@ class ZenohBus(Bus):
         return declared
 
     def put_raw(self, key: str, payload: bytes) -> None:
+        if len(payload) > PUBLISHER_CACHE_MAX_PAYLOAD_BYTES:
+            self.session.put(key, payload)
+            return
         with self._publishers_lock:  # publishers are used from several threads
             publisher = self._publishers.get(key)
             if publisher is None:
