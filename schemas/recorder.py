@@ -27,12 +27,12 @@ class RecorderStatus(Message, frozen=True, kw_only=True):
     reason: str = ""  # why messages are being dropped
 
 
-RECORDER_STATUS = Topic(
+RECORDER_STATUS: Topic[RecorderStatus, None] = Topic(
     "recorder/status",
     RecorderStatus,
     doc="the recorder's state at each change: recording, or dropping messages and why",
 )
-RECORDER_STATUS_QUERY = Topic(
+RECORDER_STATUS_QUERY: Topic[RecorderStatusQuery, RecorderStatus] = Topic(
     "recorder/status/query",
     RecorderStatusQuery,
     kind=Kind.QUERYABLE,
