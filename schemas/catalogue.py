@@ -13,7 +13,7 @@ from schemas.camera import CAMERA_IMAGE, CAMERA_INFO
 from schemas.clock import CLOCK
 from schemas.disturb import SIM_DISTURB
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL
-from schemas.goals import GOALS_MENU, GOALS_SESSION
+from schemas.goals import GOALS_MENU, GOALS_SESSION, GOALS_SESSION_OWNER
 from schemas.health import HEALTH
 from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS
@@ -39,6 +39,7 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     KB_UPDATE,
     GOALS_SESSION,
     GOALS_MENU,
+    GOALS_SESSION_OWNER,
     PLANNER_PLAN,
     EXECUTOR_GOAL,
     EXECUTOR_EVENTS,

@@ -107,3 +107,20 @@ GOALS_SESSION: Topic[MenuRequest, MenuView] = Topic(
 GOALS_MENU: Topic[MenuView, None] = Topic(
     "goals/menu/*", MenuView, doc="menu updates, one key per session"
 )
+
+
+class SessionOwner(Message, frozen=True, kw_only=True):
+    """The token's key names a session (`goals/owner/<session_id>`); tokens carry no
+    payload. A client that holds one for its session has the session closed when the
+    token disappears (the client ended or crashed without closing it). Listed for the
+    table."""
+
+    session_id: str
+
+
+GOALS_SESSION_OWNER: Topic[SessionOwner, None] = Topic(
+    "goals/owner/*",
+    SessionOwner,
+    kind=Kind.LIVELINESS,
+    doc="liveliness token of a session's client: the session closes when it disappears",
+)

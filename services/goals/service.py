@@ -13,17 +13,25 @@ Rules
       (a published state is never older than an answer given before it).
     - A state of another domain or with other objects than the problem's is refused
       (logged): the sessions' references would name objects that do not exist.
+    - A client may hold a liveliness token `goals/owner/<session_id>` (GOALS_SESSION_OWNER)
+      for its session, declared before it opens it. When the token disappears (the client
+      ended or crashed without closing), the session is closed as by MenuClose. Zenoh
+      drops the token of a dead client itself (at once on loopback, after its transport
+      lease elsewhere), so nothing here keeps time; sessions without a token stay open
+      until closed. An open of a session whose token has already gone is refused.
 """
 
 from __future__ import annotations
 
 import logging
+from collections import OrderedDict
 
 from schemas.errors import ErrorCode
 from schemas.execution import EXECUTOR_GOAL, SubmitGoal
 from schemas.goals import (
     GOALS_MENU,
     GOALS_SESSION,
+    GOALS_SESSION_OWNER,
     MenuBack,
     MenuChoose,
     MenuClose,
@@ -44,6 +52,8 @@ from services.runtime.bus import Bus, RequestError, ServiceError
 from services.world.facts import state_of
 
 log = logging.getLogger("refplan.goals")
+# Owners whose token went before their open arrived; a few suffice (ids are not reused).
+_GONE_OWNERS_KEPT = 256
 
 
 class GoalsService:
@@ -54,9 +64,11 @@ class GoalsService:
         problem = table.problem
         self._objects = dict(problem.all_objects())
         self._domain = problem.domain.name
+        self._gone_owners: OrderedDict[str, None] = OrderedDict()
 
     def start(self) -> None:
         self.bus.subscribe(KB_STATE, self.on_state)
+        self.bus.watch_tokens(self.bus.key(GOALS_SESSION_OWNER), self.on_owner)
         self.bus.serve(GOALS_SESSION, self.on_request)
 
     def catch_up(self, timeout_s: float = 2.0) -> bool:
@@ -113,9 +125,27 @@ class GoalsService:
             )
         return ""
 
+    def on_owner(self, key: str, alive: bool) -> None:
+        """A session's client token came or went: gone closes the session."""
+        session_id = key.rsplit("/", 1)[-1]
+        if alive:
+            self._gone_owners.pop(session_id, None)
+            return
+        if session_id not in self.table.session_ids:
+            self._gone_owners[session_id] = None
+            while len(self._gone_owners) > _GONE_OWNERS_KEPT:
+                self._gone_owners.popitem(last=False)
+            return
+        log.info("session %s closed: its client went away without closing it", session_id)
+        self._push(self.table.close(session_id))
+
     def on_request(self, request: MenuRequest, _key: str) -> MenuView:
         try:
             match request:
+                case MenuOpen(session_id=session_id) if session_id in self._gone_owners:
+                    raise ServiceError(
+                        ErrorCode.INVALID, f"session {session_id!r}: its client is gone"
+                    )
                 case MenuOpen(session_id=session_id):
                     view = self.table.open(session_id)
                 case MenuChoose(session_id=session_id, entry=entry):
