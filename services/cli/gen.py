@@ -13,6 +13,7 @@ from services.scenarios.world import World
 
 NAME = "gen"
 HELP = "Generate a random problem (initial state, no goal) of a domain as PDDL."
+EXIT_USAGE = 2
 
 GENERATORS: dict[str, Callable[[int, int], World]] = {"household": household.generate}
 
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         text = GENERATORS[args.domain](args.objects, args.seed).to_pddl()
     except ScenarioError as error:
         print(f"refplan gen {args.domain}: {error}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     if args.out is None:
         sys.stdout.write(text)
         return 0
@@ -68,6 +69,6 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"refplan gen: cannot write --out {str(args.out)!r}: {error.strerror}", file=sys.stderr
         )
-        return 1
+        return EXIT_USAGE  # a file we cannot write is a bad argument (README: exit 2)
     print(f"wrote {args.out} ({args.objects} objects, seed {args.seed})", file=sys.stderr)
     return 0

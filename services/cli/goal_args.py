@@ -11,7 +11,11 @@ A goal is either a PDDL condition (the positional argument) or an action goal:
   type (the robot) is filled with it, as the menus do; it takes the next value only if
   that value is its object (`drop cup1 dining-table` in a world with one cup).
 - A parameter given no value accepts every object of its type.
-- Every object must exist and be of the parameter's type (subtypes included).
+- Every object must exist and be of the parameter's type (subtypes included); an unknown
+  name is answered with the closest known ones ("did you mean cup1?").
+- A PDDL goal's names are checked before it is sent: a word after `(` must be a
+  predicate, function or connective of the domain, any other word an object, a type or a
+  variable (`?t`); what is wrong in its syntax the planner says.
 
 The objects and their types are the kb's (`WorldState.objects`: problem objects and
 domain constants), so the goal is checked against the world it will be planned in.
@@ -20,15 +24,22 @@ domain constants), so the goal is checked against the world it will be planned i
 from __future__ import annotations
 
 import argparse
+import re
 from collections.abc import Mapping, Sequence
 
 from schemas.goals import ActionGoal, ArgumentChoice, Goal, PddlGoal
+from services.cli.names import unknown
 from services.pddl import Action, Domain, PddlError, Problem, State
 from services.world.goal_condition import compile_goal
 
 
 class GoalArgumentError(ValueError):
     """The goal given on the command line does not fit the domain or the world."""
+
+
+# Words of a PDDL condition that are neither a name of the domain nor of the world.
+_CONNECTIVES = frozenset({"and", "or", "not", "imply", "exists", "forall", "when", "=", "-"})
+_WORD = re.compile(r"(\()?\s*([^\s()]+)")
 
 
 def add_goal_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,9 +77,12 @@ def check_goal_arguments(args: argparse.Namespace) -> None:
 def goal_from_args(
     args: argparse.Namespace, domain: Domain | None, objects: Mapping[str, str]
 ) -> Goal:
-    """The wire goal of the command line (`domain` and `objects` only for --action)."""
+    """The wire goal of the command line. `domain` and `objects` are needed for --action;
+    given for a PDDL goal, its names are checked against them."""
     check_goal_arguments(args)
     if not args.action:
+        if domain is not None:
+            check_goal_names(args.goal, domain, objects)
         return PddlGoal(pddl=args.goal.strip())
     assert domain is not None, "an action goal needs the domain"
     return action_goal(domain, objects, args.action, args.arg)
@@ -80,8 +94,7 @@ def action_goal(
     """The action goal of `--action action_name --arg values...` (rules: module doc)."""
     action = domain.actions.get(action_name)
     if action is None:
-        known = ", ".join(sorted(domain.actions))
-        raise GoalArgumentError(f"unknown action {action_name!r} (known: {known})")
+        raise GoalArgumentError(unknown("action", action_name, domain.actions))
     candidates = {p.name: _objects_of_type(domain, objects, p.type) for p in action.params}
     sets = _assign(action, candidates, objects, values)
     problem = _objects_only(domain, objects)
@@ -120,6 +133,10 @@ def _assign(
             named[parameter] = _split(value, listed)
         else:
             unnamed.append(_split(value, value))
+    for chosen in (*named.values(), *unnamed):
+        for obj in chosen:
+            if obj not in objects:
+                raise GoalArgumentError(f"--arg {obj!r}: {unknown('object', obj, objects)}")
     given = {**named, **_fill(action, candidates, named, unnamed)}
     sets: dict[str, tuple[str, ...]] = {}
     for param in action.params:
@@ -134,12 +151,36 @@ def _assign(
             continue
         for obj in chosen:
             if obj not in allowed:
-                what = f"a {objects[obj]}" if obj in objects else "not in the world"
                 raise GoalArgumentError(
-                    f"{param.name} of {action.name} must be a {param.type}: {obj!r} is {what}"
+                    f"{param.name} of {action.name} must be a {param.type}: {obj!r} is a "
+                    f"{objects[obj]} (the {param.type}s: {', '.join(allowed)})"
                 )
         sets[param.name] = tuple(sorted(chosen))
     return sets
+
+
+def check_goal_names(text: str, domain: Domain, objects: Mapping[str, str]) -> None:
+    """Raise GoalArgumentError for the first name in the PDDL condition `text` that is
+    not the domain's or the world's, with the closest known names (rules: module doc)."""
+    heads = {*domain.predicates, *domain.functions, *_CONNECTIVES}
+    for match in _WORD.finditer(text):
+        opens, word = match.group(1), match.group(2)
+        if word.startswith("?") or _is_number(word):
+            continue
+        if opens:
+            if word not in heads:
+                known = {*domain.predicates, *domain.functions}
+                raise GoalArgumentError(unknown("predicate or function", word, known))
+        elif word not in objects and word not in domain.types and word not in _CONNECTIVES:
+            raise GoalArgumentError(unknown("object", word, objects))
+
+
+def _is_number(word: str) -> bool:
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True
 
 
 def _fill(

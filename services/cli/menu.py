@@ -1,12 +1,14 @@
-"""``refplan menu``: formulate a goal by referring expressions, in a terminal or scripted.
+"""`refplan menu`: formulate a goal by referring expressions, in a terminal or scripted.
 
-Interactive (default): the goal so far on top, then numbered entries; type a number or a
-label, ``b`` for back, ``a`` for any, ``q`` to quit. Scripted: ``--choose`` (repeatable)
-takes entries by index or label; with ``--json`` every menu state is printed as one JSON
-line (the first before any choice), and the complete goal is included in the last one.
-A choice that is not on the menu prints the valid entries and exits with status 2.
+Interactive (default): the same dialogue and text as `refplan session` (services.cli.
+menu_prompt): the goal so far on top, then numbered entries; type a number or a label,
+`b` for back, `a` for any, `q` to quit. Scripted: `--choose` (repeatable) takes entries by
+index or label; with `--json` every menu state is printed as one JSON line (the first
+before any choice), and the complete goal is included in the last one. A choice that is
+not on the menu prints the valid entries (and the closest labels) and exits with status 2,
+as do files that cannot be read or parsed.
 
-The vocabulary defaults to ``vocabulary.toml`` beside the domain file, if there is one.
+The vocabulary defaults to `vocabulary.toml` beside the domain file, if there is one.
 """
 
 from __future__ import annotations
@@ -14,18 +16,22 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
+from schemas.goals import MenuEntry, MenuView
+from services.cli.menu_prompt import ChoiceRefused, dialogue, line_reader
+from services.cli.names import did_you_mean
 from services.goals import ChoiceError, GoalMenu, GoalsError, Vocabulary
-from services.goals.menu import EntryKind, Menu
+from services.goals.sessions import NO_REVISION, wire_goal
 from services.pddl import PddlError, load_domain, load_problem
 
 NAME = "menu"
 HELP = "formulate a goal by referring expressions (interactive, or scripted with --choose)"
 
 EXIT_BAD_CHOICE = 2
-EXIT_BAD_INPUT = 1
+EXIT_BAD_INPUT = 2  # a file that cannot be read or parsed is a bad argument (README)
 VOCABULARY_FILE = "vocabulary.toml"
 
 
@@ -65,9 +71,14 @@ def run(args: argparse.Namespace) -> int:
         try:
             session.choose(choice)
         except ChoiceError as error:
-            print(f"refplan menu: {error}", file=sys.stderr)
+            print(f"refplan menu: {choice_error_text(error, session)}", file=sys.stderr)
             return EXIT_BAD_CHOICE
     return run_interactive(session, sys.stdin, sys.stdout)
+
+
+def choice_error_text(error: ChoiceError, session: GoalMenu) -> str:
+    hint = did_you_mean(error.choice, session.menu.labels())
+    return f"{error}" + (f"; {hint}" if hint and not error.choice.isdigit() else "")
 
 
 def open_session(domain_path: Path, problem_path: Path, vocabulary_path: Path | None) -> GoalMenu:
@@ -88,7 +99,7 @@ def run_scripted(session: GoalMenu, choices: list[str], out: TextIO) -> int:
         try:
             session.choose(choice)
         except ChoiceError as error:
-            print(f"refplan menu: {error}", file=sys.stderr)
+            print(f"refplan menu: {choice_error_text(error, session)}", file=sys.stderr)
             return EXIT_BAD_CHOICE
         print(json.dumps(menu_record(session, choice), ensure_ascii=False), file=out)
     return 0
@@ -143,43 +154,47 @@ def menu_record(session: GoalMenu, chosen: str | None) -> dict[str, Any]:
 # --- interactive ------------------------------------------------------------------------
 
 
-def render(menu: Menu) -> str:
-    """The menu as text: the goal on top, then one numbered line per entry."""
-    lines = [menu.title]
-    if menu.formula:
-        lines.append(f"  {menu.formula}")
-    lines.append("")
-    for entry in menu.entries:
-        key = {EntryKind.BACK: "b", EntryKind.ANY: "a"}.get(entry.kind, str(entry.index))
-        count = (
-            f"  ({len(entry.objects)})"
-            if entry.kind in (EntryKind.REFINE, EntryKind.OTHER, EntryKind.ANY)
-            else ""
-        )
-        detail = f"   {entry.formula}" if entry.kind in (EntryKind.REFINE, EntryKind.OTHER) else ""
-        lines.append(f"  {key:>3}  {entry.label}{count}{detail}")
-    return "\n".join(lines)
+def view_of(session: GoalMenu) -> MenuView:
+    """The session's menu as the goals service would show it (no session id, no kb)."""
+    menu = session.menu
+    return MenuView(
+        session_id="",
+        revision=NO_REVISION,
+        title=menu.title,
+        entries=tuple(
+            MenuEntry(label=e.label, formula=e.formula, objects=e.objects, kind=e.kind.value)
+            for e in menu.entries
+        ),
+        complete=menu.complete,
+        goal=wire_goal(session) if menu.complete else None,
+    )
+
+
+class LocalMenu:
+    """The dialogue's backend over a session in this process."""
+
+    def __init__(self, session: GoalMenu) -> None:
+        self.session = session
+
+    def choose(self, entry: str) -> MenuView:
+        return self._do(lambda: self.session.choose(entry))
+
+    def back(self) -> MenuView:
+        return self._do(self.session.back)
+
+    def _do(self, change: Callable[[], object]) -> MenuView:
+        try:
+            change()
+        except ChoiceError as error:
+            raise ChoiceRefused(str(error)) from None
+        return view_of(self.session)
 
 
 def run_interactive(session: GoalMenu, inp: TextIO, out: TextIO) -> int:
-    while True:
-        if session.is_complete:
-            goal = session.goal()
-            print(render(session.menu), file=out)
-            print(f"\ngoal: {goal.pddl}", file=out)
-            shown = len(goal.bindings) if goal.bindings is not None else goal.binding_count
-            print(f"candidate bindings: {shown}", file=out)
-            return 0
-        print(render(session.menu), file=out)
-        print("> ", end="", file=out, flush=True)
-        line = inp.readline()
-        if not line or line.strip().lower() == "q":
-            return 0
-        text = line.strip()
-        if not text:
-            continue
-        try:
-            session.choose(text)
-        except ChoiceError as error:
-            print(f"  {error}", file=out)
-        print("", file=out)
+    """The dialogue; a complete goal is printed with its number of candidate bindings."""
+    view = dialogue(view_of(session), LocalMenu(session), line_reader(inp, out), out)
+    if view is not None:
+        goal = session.goal()
+        shown = len(goal.bindings) if goal.bindings is not None else goal.binding_count
+        print(f"candidate bindings: {shown}", file=out)
+    return 0

@@ -1,5 +1,6 @@
 """Text of the wire messages the CLI prints: facts in PDDL syntax, plans, execution events
-and kb deltas, one line per event.
+and kb deltas, one line per event; goals as sentences; goal menus (`refplan menu` and
+`refplan session` both show a menu as `menu_text` writes it).
 
 A fact of an object fluent prints as `(= (position cup1) shelf-left)` (its value is the
 last argument on the wire); that needs the names of the domain's functions, and without
@@ -9,6 +10,7 @@ them every fact prints as a plain atom.
 from __future__ import annotations
 
 from collections.abc import Set
+from enum import Enum
 
 from schemas.execution import (
     ExecutionEvent,
@@ -21,6 +23,7 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
+from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
 from schemas.plans import PlanReply, PlanStep
 from schemas.world import Fact, WorldDelta
 
@@ -84,3 +87,59 @@ def delta_text(delta: WorldDelta, functions: Set[str] = frozenset()) -> str:
 
 
 TERMINAL_EVENTS = (GoalReached, GoalFailed, GoalCancelled)
+
+
+# --- goals and menus ----------------------------------------------------------------------
+
+OBJECTS_SHOWN = 4  # a set of more objects is shown as its count
+BACK_KEY, ANY_KEY = "b", "a"
+_COUNTED = frozenset({"refine", "other", "any"})
+_DETAILED = frozenset({"refine", "other"})
+
+
+def goal_text(goal: Goal) -> str:
+    """A goal as the user can read it: an action goal as `drop: the robot [omnirob]; ...`
+    from its arguments' words (the compiled PDDL would show helper predicates such as
+    `choice-drop-f`); a PDDL goal as given."""
+    if not goal.action:
+        return goal.pddl
+    return f"{goal.action}: " + "; ".join(argument_text(a) for a in goal.arguments)
+
+
+def argument_text(argument: ArgumentChoice) -> str:
+    """Its words, then the objects they stand for where the words do not name them."""
+    objects = argument.objects
+    words = argument.words or ", ".join(objects[:OBJECTS_SHOWN])
+    if all(o in words.replace(",", " ").split() for o in objects):
+        return words
+    if len(objects) > OBJECTS_SHOWN:
+        return f"{words} [{len(objects)} objects]"
+    return f"{words} [{', '.join(objects)}]"
+
+
+def entry_kind(entry: MenuEntry) -> str:
+    """The entry's kind as its wire text (`refine`, `other`, `any`, `back`, `action`)."""
+    kind: object = entry.kind
+    return str(kind.value) if isinstance(kind, Enum) else str(kind)
+
+
+def entry_key(index: int, entry: MenuEntry) -> str:
+    """What to type for the entry: `b` for back, `a` for any, else its index."""
+    return {"back": BACK_KEY, "any": ANY_KEY}.get(entry_kind(entry), str(index))
+
+
+def menu_text(view: MenuView) -> str:
+    """The menu: the goal so far on top (with the session and the kb revision it was
+    built from, if any), what a world change dropped, then one line per entry."""
+    where = f"[{view.session_id} @ revision {view.revision}] " if view.session_id else ""
+    lines = [f"{where}{view.title}"]
+    lines += [f"  no longer possible: {d}" for d in view.dropped]
+    if view.complete and view.goal is not None:
+        lines.append(f"  goal: {goal_text(view.goal)}")
+    lines.append("")
+    for index, entry in enumerate(view.entries):
+        kind = entry_kind(entry)
+        count = f"  ({len(entry.objects)})" if kind in _COUNTED else ""
+        detail = f"   {entry.formula}" if kind in _DETAILED and entry.formula else ""
+        lines.append(f"  {entry_key(index, entry):>3}  {entry.label}{count}{detail}")
+    return "\n".join(lines)

@@ -11,6 +11,7 @@ from services.cli.goal_args import (
     GoalArgumentError,
     action_goal,
     add_goal_arguments,
+    check_goal_names,
     goal_from_args,
 )
 from services.pddl import Domain
@@ -90,11 +91,18 @@ def test_goal_from_args_shares_the_parser(domain: Domain, two_cups: dict[str, st
     [
         ("fly", [], "unknown action 'fly' (known: approach, arrange,"),
         ("drop", ["me"], "?t of drop must be a transportable: 'me' is a human"),
-        ("drop", ["cup1", "me"], "?f of drop must be a furniture: 'me' is a human"),
-        ("drop", ["cup7"], "?t of drop must be a transportable: 'cup7' is not in the world"),
         (
             "drop",
-            ["cup1", "dining-table", "x"],
+            ["cup1", "me"],
+            "?f of drop must be a furniture: 'me' is a human (the furnitures: dining-table, ",
+        ),
+        ("drop", ["cup7"], "--arg 'cup7': unknown object 'cup7' (did you mean cup1 or cup2?;"),
+        ("drop", ["cup1", "dinning-table"], "unknown object 'dinning-table' (did you mean dining"),
+        ("drop", ["cup", "dining-table"], "unknown object 'cup' (did you mean cup1 or cup2?;"),
+        ("dorp", [], "unknown action 'dorp' (did you mean drop?; known: approach, arrange,"),
+        (
+            "drop",
+            ["cup1", "dining-table", "kitchen"],
             "drop takes 2 unnamed --arg value(s) (?t ?f), got 3",
         ),
         ("drop", ["?x=cup1"], "drop has no parameter '?x' (parameters: ?r - robot ?t"),
@@ -108,4 +116,26 @@ def test_errors_name_the_value_and_what_was_expected(
 ) -> None:
     with pytest.raises(GoalArgumentError) as error:
         action_goal(domain, two_cups, action, values)
+    assert message in str(error.value)
+
+
+@pytest.mark.parametrize(
+    ("pddl", "message"),
+    [
+        ("(= (position cup2) dining-table)", None),
+        ("(= (position cup3) dining-table)", "unknown object 'cup3' (did you mean cup1 or cup2?;"),
+        ("(= (positon cup1) dining-table)", "unknown predicate or function 'positon' (did you"),
+        ("(exists (?t - cup) (= (position ?t) shelf-left))", None),
+        ("(and (arm-empty omnirob) (not (= (position cup1) nowhere)))", None),
+        ("(exists (?t - cupp) (= (position ?t) x))", "unknown object 'cupp'"),
+    ],
+)
+def test_the_names_of_a_pddl_goal_are_checked_with_suggestions(
+    domain: Domain, two_cups: dict[str, str], pddl: str, message: str | None
+) -> None:
+    if message is None:
+        check_goal_names(pddl, domain, two_cups)
+        return
+    with pytest.raises(GoalArgumentError) as error:
+        check_goal_names(pddl, domain, two_cups)
     assert message in str(error.value)

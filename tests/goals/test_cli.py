@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+from pathlib import Path
 
 import pytest
 
@@ -101,20 +102,49 @@ def test_interactive_session_reaches_a_goal() -> None:
     assert code == 0
     assert "no such entry: 'nope'" in text
     assert "grasp: the robot; a transportable; some furniture" in text
-    assert "goal: (= (position rose) robby)" in text
+    # The goal in words, with the objects they stand for (no PDDL helper predicates).
+    goal = "goal: grasp: the robot [robby]; the flower without contains [rose]; a furniture"
+    assert f"{goal} [shelf, table]" in text
+    assert "candidate bindings: 2" in text
 
 
-def test_interactive_quit() -> None:
+@pytest.mark.parametrize("typed", ["q\n", "", "grasp\nquit\n", "grasp\n"])
+def test_interactive_quit_or_end_of_input(typed: str) -> None:
     session = menu_command.open_session(MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY)
     out = io.StringIO()
-    assert menu_command.run_interactive(session, io.StringIO("q\n"), out) == 0
+    assert menu_command.run_interactive(session, io.StringIO(typed), out) == 0
     assert "what should the robot do?" in out.getvalue()
+    assert "candidate bindings" not in out.getvalue()
+
+
+def test_interactive_misspelling_gets_the_closest_label() -> None:
+    session = menu_command.open_session(MINI_DOMAIN, MINI_PROBLEM, MINI_VOCABULARY)
+    out = io.StringIO()
+    menu_command.run_interactive(session, io.StringIO("grap\n?\nb\n"), out)
+    text = out.getvalue()
+    assert "no such entry: 'grap'" in text and "did you mean grasp?" in text
+    assert "a (any) accepts every candidate left" in text  # what ? shows
+    assert "nothing to go back to" in text
+
+
+def test_scripted_misspelling_gets_the_closest_label(capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run_json(capsys, "grasp", "with watter")
+    assert code == 2 and "did you mean with water?" in err
 
 
 def test_missing_file_is_reported(capsys: pytest.CaptureFixture[str]) -> None:
     code = main(["menu", "--domain", "nope.pddl", "--problem", str(MINI_PROBLEM), "--json"])
-    assert code == 1
+    assert code == 2, "a file that cannot be read is a bad argument (README: exit 2)"
     assert "cannot read nope.pddl" in capsys.readouterr().err
+
+
+def test_a_file_that_is_not_pddl_exits_2(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    broken = tmp_path / "broken.pddl"
+    broken.write_text("(define (problem p) (:domain mini) (:objects", encoding="utf-8")
+    code = main(["menu", "--domain", str(MINI_DOMAIN), "--problem", str(broken), "--json"])
+    assert code == 2 and "broken.pddl" in capsys.readouterr().err
 
 
 GOLDEN = MINI_DOMAIN.parent / "golden"

@@ -22,7 +22,7 @@ def test_writes_the_problem_to_out(tmp_path, capsys):
 
 def test_an_unwritable_out_names_the_path(tmp_path, capsys):
     out = tmp_path / "missing" / "h.pddl"
-    assert main(["gen", "household", "--objects", "5", "--out", str(out)]) == 1
+    assert main(["gen", "household", "--objects", "5", "--out", str(out)]) == 2
     assert str(out) in capsys.readouterr().err
 
 

@@ -1,0 +1,129 @@
+"""The interactive goal menu, shared by `refplan menu` (menus from PDDL files) and
+`refplan session` (menus of the running goals service): show the menu, read a line,
+take the choice, until the goal is complete or the user quits.
+
+Rules
+    - A line is an entry's number or label (`b` back, `a` any); `q`, `quit` or the end of
+      the input quits; an empty line shows the menu again; `?` shows the keys.
+    - A number is sent as the label of that line of the menu the user saw (when the label
+      is unique there), so a menu that the world changed meanwhile cannot turn "2" into
+      another entry: the service refuses a label it no longer offers.
+    - A refused choice prints why, with the closest labels, and asks again.
+    - A complete goal is returned; with `offer` the user is first asked whether to take it
+      (`y` yes, `b` back to change it, `q` quit).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol, TextIO
+
+from schemas.goals import MenuView
+from services.cli.names import did_you_mean
+from services.cli.render import menu_text
+
+QUIT = frozenset({"q", "quit", "exit"})
+BACK = frozenset({"b", "back"})
+YES = frozenset({"y", "yes"})
+PROMPT = "choose (number or label; b back, a any, q quit, ? help): "
+KEYS = (
+    "type the number or the label of an entry; 'other' takes the objects no entry named,\n"
+    "a (any) accepts every candidate left, b goes back one choice, q quits"
+)
+
+
+class ChoiceRefused(Exception):
+    """The menu does not take this choice; the message says why (shown, then asked again)."""
+
+
+class MenuBackend(Protocol):
+    """Where the menu lives: a local session or the goals service."""
+
+    def choose(self, entry: str) -> MenuView: ...
+
+    def back(self) -> MenuView: ...
+
+
+ReadLine = Callable[[str], str | None]
+
+
+def line_reader(inp: TextIO, out: TextIO) -> ReadLine:
+    """Prompt on `out`, read a line of `inp`; None at the end of the input."""
+
+    def read(prompt: str) -> str | None:
+        print(prompt, end="", file=out, flush=True)
+        line = inp.readline()
+        if not line:
+            print(file=out)
+            return None
+        return line.strip()
+
+    return read
+
+
+def sent_entry(view: MenuView, text: str) -> str:
+    """What to send for `text` typed at `view`: the label of a numbered line if that label
+    is unique on the menu, else `text` as typed."""
+    if not text.isdigit():
+        return text
+    index = int(text)
+    labels = [e.label for e in view.entries]
+    if 0 <= index < len(labels) and labels.count(labels[index]) == 1:
+        return labels[index]
+    return text
+
+
+def refusal_text(error: ChoiceRefused, view: MenuView, text: str) -> str:
+    hint = "" if text.isdigit() else did_you_mean(text, [e.label for e in view.entries])
+    return f"  {error}" + (f"\n  {hint}" if hint else "")
+
+
+def dialogue(
+    view: MenuView,
+    backend: MenuBackend,
+    read: ReadLine,
+    out: TextIO,
+    *,
+    offer: str = "",
+    latest: Callable[[MenuView], MenuView] | None = None,
+) -> MenuView | None:
+    """Run the menu until its goal is complete (returned) or the user quits (None).
+    `offer` is the question asked of a complete goal ("" returns it at once); `latest`
+    maps the shown view to a newer one pushed meanwhile (a world change)."""
+    show = True
+    while True:
+        if latest is not None:
+            newer = latest(view)
+            show = show or newer is not view
+            view = newer
+        if show:
+            print(menu_text(view), file=out, flush=True)
+        show = True
+        if view.complete:
+            if not offer:
+                return view
+            answer = read(f"{offer} [y]es, [b]ack, [q]uit: ")
+            if answer is None or answer.lower() in QUIT:
+                return None
+            if answer.lower() in YES:
+                return view
+            if answer.lower() not in BACK:
+                show = False
+                continue
+            view = backend.back()
+            continue
+        line = read(PROMPT)
+        if line is None or line.lower() in QUIT:
+            return None
+        if line in ("", "?", "h", "help"):
+            if line:
+                print(KEYS, file=out)
+                show = False
+            continue
+        try:
+            view = (
+                backend.back() if line.lower() in BACK else backend.choose(sent_entry(view, line))
+            )
+        except ChoiceRefused as error:
+            print(refusal_text(error, view, line), file=out)
+            show = False
