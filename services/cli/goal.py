@@ -50,7 +50,7 @@ from services.cli.goal_args import (
     goal_from_args,
 )
 from services.cli.render import TERMINAL_EVENTS, event_text
-from services.runtime.zenoh_bus import ZenohBus
+from services.runtime.bus import Bus
 
 NAME = "goal"
 HELP = "submit a goal to the executor (PDDL or --action/--arg) and follow it; or --cancel ID"
@@ -107,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def cancel(args: argparse.Namespace) -> int:
-    with connect(args, NAME) as bus:
+    bus = connect(args, NAME)
+    with bus:
         request(bus, EXECUTOR_GOAL, CancelGoal(goal_id=args.cancel), EXECUTOR, args.timeout)
     print(f"{args.cancel} cancel accepted")
     return EXIT_OK
@@ -115,7 +116,8 @@ def cancel(args: argparse.Namespace) -> int:
 
 def submit(args: argparse.Namespace) -> int:
     goal_id = args.id or f"cli-{uuid.uuid4().hex[:8]}"
-    with connect(args, NAME) as bus:
+    bus = connect(args, NAME)
+    with bus:
         if args.action:
             world = request(bus, KB_QUERY, StateQuery(), "kb", args.timeout)
             goal = goal_from_args(args, load_world_domain(world.domain, args.domain), world.objects)
@@ -139,7 +141,7 @@ def submit(args: argparse.Namespace) -> int:
             return EXIT_INTERRUPTED
 
 
-def follow(bus: ZenohBus, goal_id: str, events: queue.Queue[object]) -> None:
+def follow(bus: Bus, goal_id: str, events: queue.Queue[object]) -> None:
     """Queue this goal's events, and `_GONE` when the executor's token disappears."""
 
     def on_event(message: ExecutionEvent, _key: str) -> None:

@@ -133,8 +133,8 @@ def _assign(
             named[parameter] = _split(value, listed)
         else:
             unnamed.append(_split(value, value))
-    for chosen in (*named.values(), *unnamed):
-        for obj in chosen:
+    for value_set in (*named.values(), *unnamed):
+        for obj in value_set:
             if obj not in objects:
                 raise GoalArgumentError(f"--arg {obj!r}: {unknown('object', obj, objects)}")
     given = {**named, **_fill(action, candidates, named, unnamed)}

@@ -48,15 +48,27 @@ ReadLine = Callable[[str], str | None]
 
 
 def line_reader(inp: TextIO, out: TextIO) -> ReadLine:
-    """Prompt on `out`, read a line of `inp`; None at the end of the input."""
+    """Prompt on `out`, read a line of `inp` and echo it (the input is not a terminal,
+    so the transcript shows what was answered); None at the end of the input."""
 
     def read(prompt: str) -> str | None:
         print(prompt, end="", file=out, flush=True)
         line = inp.readline()
-        if not line:
-            print(file=out)
+        print(line.rstrip("\n"), file=out, flush=True)
+        return line.strip() if line else None
+
+    return read
+
+
+def terminal_reader() -> ReadLine:
+    """`input()` (line editing on a terminal); None at the end of the input (Ctrl-D)."""
+
+    def read(prompt: str) -> str | None:
+        try:
+            return input(prompt).strip()
+        except EOFError:
+            print()
             return None
-        return line.strip()
 
     return read
 

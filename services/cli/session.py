@@ -2,48 +2,73 @@
 to the executor.
 
 Unlike `refplan menu` (which reads PDDL files), the session lives in the goals service and
-follows the kb: its menu is built from the world as it is now, and rebased when it changes.
+follows the kb: its menu is built from the world as it is now, and rebased when it changes
+(the new menu is shown, with what the change made impossible). Both commands show menus
+the same way (services.cli.render, services.cli.menu_prompt).
 
     refplan session                                  # interactive: type a number or label
     refplan session --choose drop --choose 2 --json  # scripted, one menu per JSON line
     refplan session --choose drop --choose 2 --submit --id g1   # ... then execute it
+
+Interactive, a complete goal is offered for submission (y/b/q); once submitted, its
+execution is followed to the end as `refplan goal` does. The session is closed when the
+command ends, and also if it dies: the command holds the session's owner token, and the
+goals service closes the session when the token disappears.
+
+Exit status: 0 done (or quit without a goal), 1 the goal failed or no system, 2 a choice
+not on the menu or a goal that is not complete for --submit.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import queue
 import sys
 import uuid
-from collections.abc import Callable
+from typing import TextIO
 
 import msgspec
 
+from schemas.errors import ErrorCode
 from schemas.goals import (
+    GOALS_MENU,
     GOALS_SESSION,
+    GOALS_SESSION_OWNER,
     MenuBack,
     MenuChoose,
     MenuClose,
     MenuOpen,
+    MenuRequest,
     MenuSubmit,
     MenuView,
 )
 from services.cli.client import (
-    EXIT_FAILED,
     EXIT_OK,
     EXIT_USAGE,
     CommandError,
     add_connection_arguments,
     connect,
     fail,
-    request,
 )
 from services.cli.goal import follow, print_events
-from services.runtime.zenoh_bus import ZenohBus
+from services.cli.menu_prompt import (
+    ChoiceRefused,
+    ReadLine,
+    dialogue,
+    line_reader,
+    refusal_text,
+    sent_entry,
+    terminal_reader,
+)
+from services.cli.render import goal_text, menu_text
+from services.runtime.bus import Bus, RequestError
 
 NAME = "session"
 HELP = "formulate a goal on the running goals service (follows the world); --submit runs it"
 GOALS = "goals"
+OFFER = "submit this goal to the robot?"
+EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -55,85 +80,147 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="choose an entry by index or label (repeatable; no prompt then)",
     )
     parser.add_argument(
-        "--submit", action="store_true", help="hand the complete goal to the executor and follow it"
+        "--submit",
+        action="store_true",
+        help="hand the complete goal to the executor and follow it (interactive: without asking)",
     )
     parser.add_argument("--id", default="", help="the goal's id (default: cli-<random hex>)")
-    parser.add_argument("--json", action="store_true", help="print each menu as a JSON line")
+    parser.add_argument(
+        "--json", action="store_true", help="with --choose: print each menu as a JSON line"
+    )
     add_connection_arguments(parser)
 
 
-def view_text(view: MenuView) -> str:
-    lines = [f"[{view.session_id} @ revision {view.revision}] {view.title}"]
-    lines += [f"  dropped: {d}" for d in view.dropped]
-    if view.complete and view.goal is not None:
-        lines.append(f"  goal: {view.goal.pddl}")
-    for index, entry in enumerate(view.entries):
-        count = len(entry.objects)
-        lines.append(f"  {index:>2}. {entry.label}" + (f"  ({count})" if count else ""))
-    return "\n".join(lines)
-
-
 def run(args: argparse.Namespace) -> int:
+    if args.json and not args.choose:
+        return fail(NAME, CommandError("--json needs --choose (the interactive menu is text)", 2))
     try:
-        with connect(args, NAME) as bus:
-            return _session(bus, args)
+        bus = connect(args, NAME)
+        with bus:
+            return RemoteSession(bus, args.timeout).run(args)
     except CommandError as error:
         return fail(NAME, error)
 
 
-def _session(bus: ZenohBus, args: argparse.Namespace) -> int:
-    def ask(message: object) -> MenuView:
-        reply: MenuView = request(bus, GOALS_SESSION, message, GOALS, args.timeout)
+class RemoteSession:
+    """One menu session of the goals service, owned by this process (its owner token)."""
+
+    def __init__(self, bus: Bus, timeout_s: float) -> None:
+        self.bus = bus
+        self.timeout_s = timeout_s
+        self.session_id = f"cli-{uuid.uuid4().hex[:8]}"
+        self.pushed: queue.Queue[MenuView] = queue.Queue()
+        self.out: TextIO = sys.stdout
+
+    def run(self, args: argparse.Namespace) -> int:
+        # The token first: the service closes the session when it goes, whatever happens.
+        self.bus.declare_token(self.bus.key(GOALS_SESSION_OWNER, self.session_id))
+        self.bus.subscribe(GOALS_MENU, lambda view, _key: self.pushed.put(view), self.session_id)
+        view = self.ask(MenuOpen(session_id=self.session_id))
+        submitted = False
+        try:
+            if args.choose:
+                view = self.scripted(view, args.choose, args.json)
+            else:
+                reader: ReadLine = (
+                    terminal_reader() if sys.stdin.isatty() else line_reader(sys.stdin, self.out)
+                )
+                offer = "" if args.submit else OFFER
+                chosen = dialogue(view, self, reader, self.out, offer=offer, latest=self.latest)
+                if chosen is None:
+                    print("no goal submitted", file=sys.stderr)
+                    return EXIT_OK
+                view = chosen
+            if args.choose and not args.submit:
+                return EXIT_OK  # scripted, to see the menus; interactive ends here with a yes
+            if not view.complete or view.goal is None:
+                raise CommandError(f"the goal is not complete yet: {view.title}", EXIT_USAGE)
+            goal_id = args.id or f"cli-{uuid.uuid4().hex[:8]}"
+            events: queue.Queue[object] = queue.Queue()
+            follow(self.bus, goal_id, events)
+            try:
+                self.ask(MenuSubmit(session_id=self.session_id, goal_id=goal_id))
+            except ChoiceRefused as error:
+                raise CommandError(str(error), EXIT_USAGE) from None
+            submitted = True
+            self.close()
+            print(f"{goal_id} submitted: {goal_text(view.goal)}", file=sys.stderr)
+            try:
+                return print_events(goal_id, events, 0.0, args.json)
+            except KeyboardInterrupt:
+                print(
+                    f"refplan {NAME}: stopped following {goal_id}; it goes on "
+                    f"(refplan goal --cancel {goal_id})",
+                    file=sys.stderr,
+                )
+                return EXIT_INTERRUPTED
+        finally:
+            if not submitted:
+                self.close()
+
+    def scripted(self, view: MenuView, choices: list[str], as_json: bool) -> MenuView:
+        self.show(view, as_json)
+        for choice in choices:
+            try:
+                view = self.choose_at(view, choice)
+            except ChoiceRefused as error:
+                raise CommandError(refusal_text(error, view, choice).strip(), EXIT_USAGE) from None
+            self.show(view, as_json)
+        return view
+
+    def show(self, view: MenuView, as_json: bool) -> None:
+        text = msgspec.json.encode(view).decode() if as_json else menu_text(view)
+        print(text, file=self.out, flush=True)
+
+    # --- the dialogue's backend --------------------------------------------------------
+    def choose(self, entry: str) -> MenuView:
+        return self.ask(MenuChoose(session_id=self.session_id, entry=entry))
+
+    def choose_at(self, view: MenuView, typed: str) -> MenuView:
+        return self.choose(sent_entry(view, typed))
+
+    def back(self) -> MenuView:
+        return self.ask(MenuBack(session_id=self.session_id))
+
+    def latest(self, shown: MenuView) -> MenuView:
+        """The newest view the service pushed since `shown`, if the world moved on."""
+        newest = shown
+        while True:
+            try:
+                view = self.pushed.get_nowait()
+            except queue.Empty:
+                return newest
+            if view.revision > newest.revision and not view.closed:
+                newest = view
+
+    # --- requests ----------------------------------------------------------------------
+    def ask(self, message: MenuRequest) -> MenuView:
+        """The service's view after `message`; a refused choice raises ChoiceRefused,
+        anything else that goes wrong a CommandError naming the service and the key."""
+        try:
+            reply: MenuView = self.bus.request(GOALS_SESSION, message, timeout_s=self.timeout_s)
+        except RequestError as error:
+            raise self._failure(error) from None
         return reply
 
-    def show(view: MenuView) -> None:
-        print(msgspec.json.encode(view).decode() if args.json else view_text(view), flush=True)
+    def _failure(self, error: RequestError) -> Exception:
+        detail = error.reply.detail
+        if not error.reply.service:  # no reply came: the bus itself gave up
+            where = f"{self.bus.key(GOALS_SESSION)} via {getattr(self.bus, 'router', '?')}"
+            return CommandError(f"no {GOALS} service answered on {where} ({detail})")
+        match error.code:
+            case ErrorCode.INVALID:
+                return ChoiceRefused(detail)
+            case ErrorCode.NOT_FOUND:
+                return CommandError(
+                    f"the {GOALS} service no longer has session {self.session_id} "
+                    f"(restarted?): {detail}"
+                )
+            case _:
+                return CommandError(f"{GOALS} refused ({error.code.value}): {detail}")
 
-    view = ask(MenuOpen())
-    try:
-        if args.choose:
-            show(view)
-            for entry in args.choose:
-                view = ask(MenuChoose(session_id=view.session_id, entry=entry))
-                show(view)
-        else:
-            view = _interactive(view, ask, show)
-            if view is None:
-                return EXIT_FAILED
-        if not args.submit:
-            return EXIT_OK
-        if not view.complete:
-            raise CommandError(f"the goal is not complete yet: {view.title}", EXIT_USAGE)
-        goal_id = args.id or f"cli-{uuid.uuid4().hex[:8]}"
-        events: queue.Queue[object] = queue.Queue()
-        follow(bus, goal_id, events)
-        ask(MenuSubmit(session_id=view.session_id, goal_id=goal_id))
-        print(f"{goal_id} submitted: {view.goal.pddl if view.goal else ''}", file=sys.stderr)
-        return print_events(goal_id, events, 0.0, args.json)
-    finally:
-        ask(MenuClose(session_id=view.session_id))
-
-
-def _interactive(
-    view: MenuView, ask: Callable[[object], MenuView], show: Callable[[MenuView], None]
-) -> MenuView | None:
-    """Prompt until the goal is complete; None if the user quits."""
-    while True:
-        show(view)
-        if view.complete:
-            return view
-        try:
-            line = input("choice (number or label, b = back, q = quit): ").strip()
-        except EOFError:
-            return None
-        if line in ("q", "quit"):
-            return None
-        try:
-            message = (
-                MenuBack(session_id=view.session_id)
-                if line in ("b", "back")
-                else MenuChoose(session_id=view.session_id, entry=line)
-            )
-            view = ask(message)
-        except CommandError as error:
-            print(error, file=sys.stderr)
+    def close(self) -> None:
+        """Close the session; if the service cannot be told, the owner token going
+        away when this process ends closes it."""
+        with contextlib.suppress(CommandError, ChoiceRefused):
+            self.ask(MenuClose(session_id=self.session_id))

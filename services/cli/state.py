@@ -63,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
         predicate=args.predicate, args=tuple("" if a == ANY_VALUE else a for a in args.arg)
     )
     try:
-        with connect(args, NAME) as bus:
+        bus = connect(args, NAME)
+        with bus:
             world = request(bus, KB_QUERY, query, "kb", args.timeout)
     except CommandError as error:
         return fail(NAME, error)

@@ -57,7 +57,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     try:
-        with connect(args, NAME) as bus:
+        bus = connect(args, NAME)
+        with bus:
             functions = delta_functions(bus, args) if args.deltas and not args.json else set()
             lines: queue.Queue[str] = queue.Queue()
             subscribe(bus, args, functions, lines)
