@@ -49,7 +49,8 @@ from services.cli.goal_args import (
     check_goal_arguments,
     goal_from_args,
 )
-from services.cli.render import TERMINAL_EVENTS, event_text
+from services.cli.render import TERMINAL_EVENTS, event_text, goal_text
+from services.pddl import Domain
 from services.runtime.bus import Bus
 
 NAME = "goal"
@@ -63,7 +64,7 @@ EXAMPLES = """\
 examples:
   refplan goal "(= (position cup1) dining-table)"
   refplan goal --action drop --arg cup1 --arg dining-table --id g1
-  refplan goal --action give --arg cup1,cup2 --no-wait
+  refplan goal --action drop --arg ?f=shelf-right,dining-table --no-wait
   refplan goal --cancel g1
 
 exit status: 0 goal reached (or accepted, with --no-wait), 1 failed, cancelled or no
@@ -118,16 +119,15 @@ def submit(args: argparse.Namespace) -> int:
     goal_id = args.id or f"cli-{uuid.uuid4().hex[:8]}"
     bus = connect(args, NAME)
     with bus:
-        if args.action:
-            world = request(bus, KB_QUERY, StateQuery(), "kb", args.timeout)
-            goal = goal_from_args(args, load_world_domain(world.domain, args.domain), world.objects)
-        else:
-            goal = goal_from_args(args, None, {})
+        world = request(bus, KB_QUERY, StateQuery(), "kb", args.timeout)
+        goal = goal_from_args(args, _domain(world.domain, args), world.objects)
         events: queue.Queue[object] = queue.Queue()
         if not args.no_wait:
             follow(bus, goal_id, events)
         request(bus, EXECUTOR_GOAL, SubmitGoal(goal=goal, goal_id=goal_id), EXECUTOR, args.timeout)
-        print(f"{goal_id} accepted: {goal.pddl}", file=sys.stderr if args.json else sys.stdout)
+        print(
+            f"{goal_id} accepted: {goal_text(goal)}", file=sys.stderr if args.json else sys.stdout
+        )
         if args.no_wait:
             return EXIT_OK
         try:
@@ -139,6 +139,17 @@ def submit(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             return EXIT_INTERRUPTED
+
+
+def _domain(name: str, args: argparse.Namespace) -> Domain | None:
+    """The world's domain; an action goal needs it, a PDDL goal only has its names
+    checked with it (without it the executor still checks them)."""
+    try:
+        return load_world_domain(name, args.domain)
+    except CommandError:
+        if args.action:
+            raise
+        return None
 
 
 def follow(bus: Bus, goal_id: str, events: queue.Queue[object]) -> None:

@@ -93,9 +93,9 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     selected = next((a for a in argv if not a.startswith("-")), None)
-    args = build_parser(selected if selected in COMMANDS else None).parse_args(argv)
-    command: Callable[[argparse.Namespace], int] = args._run
     try:
+        args = build_parser(selected if selected in COMMANDS else None).parse_args(argv)
+        command: Callable[[argparse.Namespace], int] = args._run
         return int(command(args))
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED

@@ -58,9 +58,21 @@ def test_state_prints_the_kbs_facts_in_pddl(services: Services) -> None:
     ]
     as_json = json.loads(services.cli("state", "--json").stdout)
     assert as_json["revision"] == 0 and as_json["domain"] == "household"
-    refused = services.cli("state", "--predicate", "flying")
+    refused = services.cli("state", "--predicate", "positon")
     assert refused.returncode == 2
-    assert "kb refused (invalid): unknown predicate or function 'flying'" in refused.stderr
+    assert "unknown predicate or function 'positon' (did you mean position?; known: " in (
+        refused.stderr
+    )
+    # A misspelt or missing object is an error, not "0 facts".
+    missing = services.cli("state", "--predicate", "position", "--arg", "cup2")
+    assert missing.returncode == 2 and missing.stdout == ""
+    assert "--arg 'cup2': unknown object 'cup2' (did you mean cup1?; known: cup1, " in (
+        missing.stderr
+    )
+    too_many = services.cli("state", "--predicate", "in", "--arg", "_", "--arg", "_", "--arg", "x")
+    assert too_many.returncode == 2 and "in has 2 argument(s) (with its value), got 3" in (
+        too_many.stderr
+    )
 
 
 def test_plan_asks_the_planner_from_the_current_revision(services: Services) -> None:
@@ -103,7 +115,7 @@ def test_goal_follows_the_executor_to_the_end_and_watch_sees_it(services: Servic
         watch.kill()
         watch.wait()
     lines = result.stdout.splitlines()
-    assert lines[0] == "g1 accepted: (and (arm-empty omnirob) (= (position cup1) dining-table))"
+    assert lines[0] == "g1 accepted: drop: omnirob; cup1; dining-table"
     assert lines[1] == f"g1 plan g1@0 at revision 0: {' '.join(PLAN_STEPS)}"
     assert lines[2] == "g1 step 1 (approach omnirob shelf-left pantry) (skill g1/1)"
     assert lines[-1] == "g1 reached at revision 5"
@@ -137,6 +149,9 @@ def test_goal_failure_no_wait_and_cancel(services: Services) -> None:
         follower.kill()
         follower.wait()
     assert followed[-1] == "g2 cancelled" and follower.returncode == 1
+    misspelt = services.cli("goal", "(= (position cup9) shelf-left)", "--no-wait")
+    assert misspelt.returncode == 2
+    assert "unknown object 'cup9' (did you mean cup1?; known: " in misspelt.stderr
     unknown = services.cli("goal", "--cancel", "g9")
     assert unknown.returncode == 2 and "no active goal 'g9'" in unknown.stderr
     submitted = services.cli("goal", *DROP, "--id", "g4", "--no-wait")

@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+import argparse
+import importlib.metadata
+import os
+import re
+import shlex
+import subprocess
+import sys
+from collections.abc import Iterator
+
 import pytest
 
-from services.cli.main import main
+from services.cli import goal
+from services.cli.goal_args import goal_from_args
+from services.cli.main import COMMANDS, EXIT_BROKEN_PIPE, build_parser, main, plain
+from services.pddl import Domain
+from tests.cli.conftest import DOMAIN, PROBLEM, REPO
 from tests.support.net import free_port
 
 DROP = ["--action", "drop", "--arg", "cup1"]
@@ -55,3 +68,76 @@ def test_every_command_explains_itself(capsys: pytest.CaptureFixture[str]) -> No
         assert done.value.code == 0
         text = capsys.readouterr().out
         assert f"usage: refplan {command}" in text and "--port" in text
+
+
+@pytest.mark.parametrize(
+    ("argv", "code"),
+    [
+        (["--help"], 0),  # argparse itself ignores a closed pipe
+        (["goal", "--help"], 0),
+        (["gen", "household", "--objects", "5"], EXIT_BROKEN_PIPE),
+        (
+            ["menu", "--domain", str(DOMAIN), "--problem", str(PROBLEM), "--json"],
+            EXIT_BROKEN_PIPE,
+        ),
+    ],
+)
+def test_a_reader_that_went_away_is_no_error(argv: list[str], code: int) -> None:
+    """`refplan ... | head -1`: here the reader is gone before the first write."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        result = subprocess.run(
+            [sys.executable, "-m", "services.cli.main", *argv],
+            cwd=REPO,
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=60,
+        )
+    finally:
+        os.close(write_end)
+    assert result.returncode == code, result.stderr
+    assert result.stderr == ""
+
+
+def test_version_comes_from_the_package_metadata() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "services.cli.main", "--version"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert result.returncode == 0
+    assert result.stdout == f"refplan {importlib.metadata.version('refplan')}\n"
+
+
+def every_parser(parser: argparse.ArgumentParser) -> Iterator[argparse.ArgumentParser]:
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                yield from every_parser(child)
+
+
+def test_help_is_plain_text_everywhere() -> None:
+    parsers = list(every_parser(build_parser()))
+    assert len(parsers) > len(COMMANDS)  # bench's own subcommands too
+    for parser in parsers:
+        text = parser.format_help()
+        assert not re.search(r"``|:[a-z]+:`|\*\*", text), f"{parser.prog}:\n{text}"
+    assert plain("``a`` and :mod:`services.bench` and **b**") == "a and services.bench and b"
+
+
+def test_the_goal_examples_fit_the_default_world(domain: Domain, fetch_cup: dict[str, str]) -> None:
+    parser = argparse.ArgumentParser()
+    goal.add_arguments(parser)
+    examples = [
+        shlex.split(line)[2:]
+        for line in goal.EXAMPLES.splitlines()
+        if line.strip().startswith("refplan goal") and "--cancel" not in line
+    ]
+    assert len(examples) == 3
+    for argv in examples:
+        goal_from_args(parser.parse_args(argv), domain, fetch_cup)  # raises if it does not fit

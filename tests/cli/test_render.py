@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import msgspec
 import pytest
 
 from schemas.execution import (
@@ -16,9 +17,19 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
+from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.world import DeltaCause, Fact, WorldDelta
-from services.cli.render import delta_text, event_text, fact_text, plan_text
+from services.cli.goal_args import action_goal
+from services.cli.render import (
+    delta_text,
+    event_text,
+    fact_text,
+    goal_text,
+    menu_text,
+    plan_text,
+)
+from services.pddl import Domain
 
 FUNCTIONS = frozenset({"position", "at"})
 CUP_LEFT = Fact(predicate="position", args=("cup1", "shelf-left"))
@@ -88,3 +99,51 @@ def test_a_delta_lists_what_left_and_what_came() -> None:
     )
     expected = WorldDelta(revision=3, cause=DeltaCause.SKILL, expected=True)
     assert delta_text(expected) == "kb r3 skill, expected: no change"
+
+
+def test_an_action_goal_reads_as_words_without_helper_predicates(
+    domain: Domain, fetch_cup: dict[str, str]
+) -> None:
+    goal = action_goal(domain, fetch_cup, "drop", ["?f=shelf-right,dining-table"])
+    assert "choice-drop-f" in goal.pddl  # what the planner gets
+    assert goal_text(goal) == "drop: omnirob; cup1; dining-table or shelf-right"
+    described = Goal(
+        action="drop",
+        arguments=(
+            ArgumentChoice(objects=("omnirob",), words="the robot"),
+            ArgumentChoice(objects=("cup1", "cup2"), words="a cup with water"),
+            ArgumentChoice(objects=tuple(f"t{i}" for i in range(9)), words="any table"),
+        ),
+        pddl="(exists (?t - cup ?f - table) (and (choice-drop-t ?t) (= (position ?t) ?f)))",
+    )
+    assert goal_text(described) == (
+        "drop: the robot [omnirob]; a cup with water [cup1, cup2]; any table [9 objects]"
+    )
+    assert goal_text(Goal(pddl="(arm-empty omnirob)")) == "(arm-empty omnirob)"
+
+
+def test_menus_show_keys_counts_and_what_a_world_change_dropped() -> None:
+    entries = (
+        MenuEntry(label="the left shelf", formula="shelf-left", objects=("shelf-left",)),
+        MenuEntry(label="other", formula="furniture(x)", objects=("a", "b"), kind="other"),
+        MenuEntry(label="any", formula="", objects=("a", "b", "shelf-left"), kind="any"),
+        MenuEntry(label="back", formula="", objects=(), kind="back"),
+    )
+    view = MenuView(
+        session_id="s1",
+        revision=3,
+        title="drop: the robot; the cup; a furniture",
+        entries=entries,
+        dropped=("?t: the red cup [cup1]",),
+    )
+    assert menu_text(view) == (
+        "[s1 @ revision 3] drop: the robot; the cup; a furniture\n"
+        "  no longer possible: ?t: the red cup [cup1]\n"
+        "\n"
+        "    0  the left shelf  (1)   shelf-left\n"
+        "    1  other  (2)   furniture(x)\n"
+        "    a  any  (3)\n"
+        "    b  back"
+    )
+    offline = msgspec.structs.replace(view, session_id="", dropped=())
+    assert menu_text(offline).splitlines()[0] == "drop: the robot; the cup; a furniture"
