@@ -23,7 +23,7 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
-from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
+from schemas.goals import ActionGoal, ArgumentChoice, Goal, MenuEntry, MenuView, PddlGoal
 from schemas.plans import PlanReply, PlanStep
 from schemas.world import Fact, WorldDelta
 
@@ -101,9 +101,11 @@ def goal_text(goal: Goal) -> str:
     """A goal as the user can read it: an action goal as `drop: the robot [omnirob]; ...`
     from its arguments' words (the compiled PDDL would show helper predicates such as
     `choice-drop-f`); a PDDL goal as given."""
-    if not goal.action:
-        return goal.pddl
-    return f"{goal.action}: " + "; ".join(argument_text(a) for a in goal.arguments)
+    match goal:
+        case ActionGoal(action=action, arguments=arguments):
+            return f"{action}: " + "; ".join(argument_text(a) for a in arguments)
+        case PddlGoal(pddl=pddl):
+            return pddl
 
 
 def argument_text(argument: ArgumentChoice) -> str:

@@ -17,7 +17,7 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
-from schemas.goals import ArgumentChoice, Goal, MenuEntry, MenuView
+from schemas.goals import ActionGoal, ArgumentChoice, MenuEntry, MenuView, PddlGoal
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.world import DeltaCause, Fact, WorldDelta
 from services.cli.goal_args import action_goal
@@ -107,7 +107,7 @@ def test_an_action_goal_reads_as_words_without_helper_predicates(
     goal = action_goal(domain, fetch_cup, "drop", ["?f=shelf-right,dining-table"])
     assert "choice-drop-f" in goal.pddl  # what the planner gets
     assert goal_text(goal) == "drop: omnirob; cup1; dining-table or shelf-right"
-    described = Goal(
+    described = ActionGoal(
         action="drop",
         arguments=(
             ArgumentChoice(objects=("omnirob",), words="the robot"),
@@ -119,7 +119,7 @@ def test_an_action_goal_reads_as_words_without_helper_predicates(
     assert goal_text(described) == (
         "drop: the robot [omnirob]; a cup with water [cup1, cup2]; any table [9 objects]"
     )
-    assert goal_text(Goal(pddl="(arm-empty omnirob)")) == "(arm-empty omnirob)"
+    assert goal_text(PddlGoal(pddl="(arm-empty omnirob)")) == "(arm-empty omnirob)"
 
 
 def test_menus_show_keys_counts_and_what_a_world_change_dropped() -> None:
