@@ -39,17 +39,33 @@ class PlanStarted(msgspec.Struct, frozen=True, kw_only=True, tag=True):
     revision: int
 
 
+class StepFailure(enum.Enum):
+    """Why a step failed: the robot said so, or the executor gave up on it."""
+
+    SKILL_FAILED = "skill_failed"  # the robot ended the skill FAILED
+    REFUSED = "refused"  # the robot did not accept the call
+    DEADLINE = "deadline"  # the skill did not end by its deadline (sim time)
+    ROBOT_RESTARTED = "robot_restarted"  # the robot went away and came back meanwhile
+
+
+# `index` is the step's place in its plan; `number` counts the goal's steps across
+# replans and executor restarts (1, 2, ...; 0 from executors older than the field).
+
+
 class StepStarted(msgspec.Struct, frozen=True, kw_only=True, tag=True):
     plan_id: str
     index: int
     skill_id: str
     step: PlanStep
+    number: int = 0
+    deadline_ns: int = 0  # sim time by which the skill must end; 0: none
 
 
 class StepSucceeded(msgspec.Struct, frozen=True, kw_only=True, tag=True):
     plan_id: str
     index: int
     skill_id: str
+    number: int = 0
 
 
 class StepFailed(msgspec.Struct, frozen=True, kw_only=True, tag=True):
@@ -57,6 +73,8 @@ class StepFailed(msgspec.Struct, frozen=True, kw_only=True, tag=True):
     index: int
     skill_id: str
     reason: str
+    number: int = 0
+    failure: StepFailure = StepFailure.SKILL_FAILED
 
 
 class Replanned(msgspec.Struct, frozen=True, kw_only=True, tag=True):
@@ -93,6 +111,9 @@ ExecutionChange = (
 
 
 class ExecutionEvent(Message, frozen=True, kw_only=True):
+    """One change of a goal's execution; `stamp_ns` is the executor's latest sim time
+    (from `sim/clock` and the inputs it handled) when it decided the change."""
+
     goal_id: str
     event: ExecutionChange
     run_id: str = ""
