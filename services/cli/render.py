@@ -54,6 +54,12 @@ def plan_text(reply: PlanReply) -> str:
     return "\n".join(lines)
 
 
+def step_number(index: int, number: int) -> int:
+    """The number the executor gave the step (it counts on across replans), or, from an
+    executor older than that field (0), the step's place in its plan."""
+    return number or index + 1
+
+
 def event_text(message: ExecutionEvent) -> str:
     """`<goal id> <event>: <what happened>`, one line."""
     match message.event:
@@ -61,12 +67,12 @@ def event_text(message: ExecutionEvent) -> str:
             what = f"plan {plan_id} at revision {revision}: " + (
                 " ".join(step_text(s) for s in steps) or "no steps"
             )
-        case StepStarted(index=index, skill_id=skill_id, step=step):
-            what = f"step {index + 1} {step_text(step)} (skill {skill_id})"
-        case StepSucceeded(index=index, skill_id=skill_id):
-            what = f"step {index + 1} done (skill {skill_id})"
-        case StepFailed(index=index, skill_id=skill_id, reason=reason):
-            what = f"step {index + 1} failed (skill {skill_id}): {reason}"
+        case StepStarted(index=index, number=number, skill_id=skill_id, step=step):
+            what = f"step {step_number(index, number)} {step_text(step)} (skill {skill_id})"
+        case StepSucceeded(index=index, number=number, skill_id=skill_id):
+            what = f"step {step_number(index, number)} done (skill {skill_id})"
+        case StepFailed(index=index, number=number, skill_id=skill_id, reason=reason):
+            what = f"step {step_number(index, number)} failed (skill {skill_id}): {reason}"
         case Replanned(old_plan_id=old, reason=reason, detail=detail, revision=revision):
             what = f"replanning {old} at revision {revision}: {reason.value}: {detail}"
         case GoalReached(revision=revision, by_world=by_world):

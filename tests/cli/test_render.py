@@ -147,3 +147,22 @@ def test_menus_show_keys_counts_and_what_a_world_change_dropped() -> None:
     )
     offline = msgspec.structs.replace(view, session_id="", dropped=())
     assert menu_text(offline).splitlines()[0] == "drop: the robot; the cup; a furniture"
+
+
+def test_step_numbers_are_the_executors_across_replans() -> None:
+    """After a replan the new plan's first step is the goal's step 3, not 1 again; an
+    event from an executor without numbers (0) shows its place in the plan."""
+    events = [
+        StepStarted(plan_id="g@0", index=1, number=2, skill_id="g/2", step=STEP),
+        StepFailed(plan_id="g@0", index=1, number=2, skill_id="g/2", reason="moved"),
+        StepStarted(plan_id="g@2", index=0, number=3, skill_id="g/3", step=STEP),
+        StepSucceeded(plan_id="g@2", index=0, number=3, skill_id="g/3"),
+        StepSucceeded(plan_id="g@2", index=1, skill_id="g/4"),
+    ]
+    assert [event_text(ExecutionEvent(goal_id="g", event=e)) for e in events] == [
+        "g step 2 (grasp omnirob cup1 shelf-left) (skill g/2)",
+        "g step 2 failed (skill g/2): moved",
+        "g step 3 (grasp omnirob cup1 shelf-left) (skill g/3)",
+        "g step 3 done (skill g/3)",
+        "g step 2 done (skill g/4)",
+    ]
