@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import enum
+
 import msgspec
 
 from schemas.base import Kind, Message, Topic
@@ -51,11 +53,41 @@ def upgrade_legacy_goal(goal: dict[str, object]) -> dict[str, object]:
     return {"kind": "pddl", "pddl": goal.get("pddl", "")}
 
 
+class EntryKind(enum.StrEnum):
+    """What taking a menu entry does. ``REFINE`` and ``OTHER`` narrow the argument being
+    refined, ``ANY`` accepts all its candidates, ``BACK`` undoes the last choice,
+    ``ACTION`` picks the goal's action. On the wire the value is the lower-case string;
+    a value outside these five is refused when decoded."""
+
+    REFINE = "refine"
+    OTHER = "other"
+    ANY = "any"
+    BACK = "back"
+    ACTION = "action"
+
+
+CONTROL_KEY_PREFIX = ":"  # no PDDL name and no vocabulary word starts with it
+CONTROL_KEYS: dict[EntryKind, str] = {
+    EntryKind.BACK: ":back",
+    EntryKind.ANY: ":any",
+    EntryKind.OTHER: ":other",
+}
+"""The reserved `MenuEntry.key` of each control: `MenuChoose(entry=":back")` always
+takes the control, whatever the world's objects are called."""
+
+
 class MenuEntry(msgspec.Struct, frozen=True, kw_only=True):
+    """One line of a menu. ``key`` is the string that chooses exactly this entry in a
+    `MenuChoose`: for the controls ``back``, ``any`` and ``other`` a reserved key
+    (``:back``, ``:any``, ``:other``; no object or label can start with ``:``), for the
+    others the label, or the index when the label alone would not single it out. Views
+    written before keys existed carry none (``""``): choose by index or label."""
+
     label: str
     formula: str
     objects: tuple[str, ...]
-    kind: str = "refine"  # refine | other | any | back | action
+    kind: EntryKind = EntryKind.REFINE
+    key: str = ""
 
 
 class MenuView(Message, frozen=True, kw_only=True):
@@ -77,7 +109,7 @@ class MenuOpen(Message, frozen=True, kw_only=True, tag=True):
 
 class MenuChoose(Message, frozen=True, kw_only=True, tag=True):
     session_id: str
-    entry: str  # index or label
+    entry: str  # the entry's key, index or label (see `MenuEntry.key`)
 
 
 class MenuBack(Message, frozen=True, kw_only=True, tag=True):

@@ -1,18 +1,24 @@
 """Goal formulation by referring expressions: the library behind the ``goals`` service.
 
 Sessions (``services.goals.menu``)
-    ``GoalMenu(problem, state=None, vocabulary=None, reachability=None)``: a session over
-    ``problem`` in ``state`` (default: the problem's initial state). ``reachability``
-    defaults to services.pddl's lifted relaxed reachability of the state; a
-    ``TypedReachability(problem)`` ignores preconditions; a callable
-    ``(problem, state) -> Reachability`` is called again on every rebase.
+    ``GoalMenu(problem, state=None, vocabulary=None, reachability=None, indexes=None)``: a
+    session over ``problem`` in ``state`` (default: the problem's initial state).
+    ``reachability`` defaults to services.pddl's lifted relaxed reachability of the
+    state; a ``TypedReachability(problem)`` ignores preconditions; a callable
+    ``(problem, state) -> Reachability`` is called again on every rebase. ``indexes``: an
+    ``IndexCache(problem, vocabulary)`` the caller shares between its sessions (each
+    state's world index, partitions and descriptions are then built once); default: the
+    session's own.
 
     - ``menu.menu -> Menu``: ``title`` (the goal so far in words), ``formula`` (the same
       as ``action(ref1, ref2, ...)``), ``entries``, ``complete``. Each ``Entry`` has
-      ``index``, ``kind`` (``EntryKind.ACTION | REFINE | OTHER | ANY | BACK``), ``label``,
-      ``formula`` (the reference it leads to, e.g. ``cup(x) ∧ contains(x, water)``),
-      ``words`` ("a cup with water") and ``objects`` (sorted names it denotes).
-    - ``menu.choose(entry)``: by index, label (``b``/``a`` for back/any) or ``Entry``;
+      ``index``, ``kind`` (``EntryKind.ACTION | REFINE | OTHER | ANY | BACK``, the wire's
+      enum), ``label``, ``key`` (what chooses exactly this entry: ``:back``, ``:any``,
+      ``:other`` for the controls, else the label or the index), ``formula`` (the
+      reference it leads to, e.g. ``cup(x) ∧ contains(x, water)``), ``words`` ("a cup
+      with water") and ``objects`` (sorted names it denotes).
+    - ``menu.choose(entry)``: by index, key, label (objects before controls: ``back``
+      chooses an object labelled ``back``; ``b``/``a`` for back/any) or ``Entry``;
       raises ``ChoiceError`` (``.choice``, ``.valid``) for anything else.
     - ``menu.back()``, ``menu.any()``, ``menu.is_complete``, ``menu.depth``,
       ``menu.action``, ``menu.arguments`` (``Argument``: ``parameter``, ``reference``,
@@ -44,13 +50,15 @@ Building blocks
     ``references`` (atoms, ``Reference``, denotation, formulas), ``world`` (the state
     index, ``ObjectSet``), ``partitions`` (partitions and their entropy score),
     ``vocabulary`` (``Vocabulary.load(path, domain)``, ``Vocabulary.default()``),
-    ``words`` (``Describer``), ``goal`` (``compile_goal``). Errors derive from
+    ``words`` (``Describer``), ``goal`` (``compile_goal``, ``formulate``), ``indexes``
+    (``StateIndex``, ``IndexCache``), ``trees`` (whole menu trees). Errors derive from
     ``GoalsError``: ``VocabularyError`` (``.file``, ``.key``), ``ChoiceError``,
     ``SessionError``.
 """
 
 from services.goals.errors import ChoiceError, GoalsError, SessionError, VocabularyError
 from services.goals.goal import ActionGoal, CompiledGoal, GoalArgument, compile_goal
+from services.goals.indexes import IndexCache
 from services.goals.menu import (
     ActionImpossible,
     Argument,
@@ -91,6 +99,7 @@ __all__ = [
     "GoalArgument",
     "GoalMenu",
     "GoalsError",
+    "IndexCache",
     "Menu",
     "Reachability",
     "RebaseReport",

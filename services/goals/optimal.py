@@ -44,16 +44,29 @@ Whole goals
 from __future__ import annotations
 
 from collections.abc import Callable, Collection, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
-from weakref import WeakKeyDictionary
 
 import numpy as np
 
 from services.goals.goal import effect_parameters
 from services.goals.menu import GoalMenu
 from services.goals.partitions import Partitioner
+from services.goals.trees import TreeSteps, mean_tree_steps, tree_steps
 from services.goals.world import Mask, ObjectSet
+
+__all__ = [  # the tree view is re-exported: it is one of the two yardsticks
+    "StepCount",
+    "Target",
+    "TargetLike",
+    "TreeSteps",
+    "argument_steps",
+    "greedy_steps",
+    "mean_tree_steps",
+    "optimal_steps",
+    "tree_goal_steps",
+    "tree_steps",
+]
 
 
 class TargetLike(Protocol):
@@ -225,101 +238,6 @@ def _walk_goal(
     return StepCount(total, tuple(per_parameter))
 
 
-# --- whole menu trees -----------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class TreeSteps:
-    """A whole menu tree over one argument's candidates: the mean steps over all targets
-    and each target's own depth (object name -> steps)."""
-
-    mean: float
-    depths: Mapping[str, int]
-    leaves: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
-
-
-def mean_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> float:
-    """The mean of :func:`tree_steps`."""
-    return tree_steps(partitioner, candidates, greedy).mean
-
-
-def tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> TreeSteps:
-    """Steps to single out each candidate (every object of ``candidates`` an equally
-    likely target), in the greedy menu tree or in the menu tree that minimises the mean.
-
-    This is the decision-tree view of the menu: one tree serves every target, so unlike
-    :func:`optimal_steps` the optimal tree cannot specialise to a target, and a single
-    target may sit deeper in it than in the greedy tree (only the mean is minimal). A
-    target reaches a leaf when its set is terminal (one object, or nothing splits it).
-    In a partition whose entries overlap, a target follows the first entry holding it
-    (menu order), and the subtree below an entry serves just the targets routed to it;
-    the memo is keyed on (set, routed targets), so the minimum is exact under that rule.
-    """
-    total = int(np.count_nonzero(candidates))
-    world = partitioner.world
-    if total == 0:
-        return TreeSteps(0.0, {})
-    memo: dict[tuple[bytes, bytes], tuple[int, object]] = {}
-
-    def routes(node: Mask, routed: Mask, option: object) -> list[tuple[Mask, Mask]]:
-        partition = partitioner.materialize(option, node)  # type: ignore[arg-type]
-        remaining = routed.copy()
-        result = []
-        for part in (*[p.mask for p in partition.parts], partition.other):
-            here = part & remaining
-            remaining &= ~part
-            if here.any():
-                result.append((part, here))
-        return result
-
-    def cost(node: Mask, routed: Mask) -> int:
-        key = (np.packbits(node).tobytes(), np.packbits(routed).tobytes())
-        if key in memo:
-            return memo[key][0]
-        options = partitioner.options(node) if np.count_nonzero(node) > 1 else []
-        if greedy:
-            options = options[:1]
-        best: tuple[int, object] = (0, None)
-        for option in options:
-            steps = 0
-            for part, here in routes(node, routed, option):
-                steps += int(np.count_nonzero(here)) + cost(part, here)
-                if best[1] is not None and steps >= best[0]:
-                    break
-            if best[1] is None or steps < best[0]:
-                best = (steps, option)
-        memo[key] = best
-        return best[0]
-
-    mean = cost(candidates, candidates) / total
-    depths: dict[str, int] = {}
-    leaves: dict[str, tuple[str, ...]] = {}
-    stack = [(candidates, candidates, 0)]
-    while stack:
-        node, routed, depth = stack.pop()
-        option = memo[(np.packbits(node).tobytes(), np.packbits(routed).tobytes())][1]
-        if option is None:
-            leaf = world.wrap(node).names()
-            for name in world.wrap(routed).names():
-                depths[name] = depth
-                leaves[name] = leaf
-            continue
-        stack.extend((part, here, depth + 1) for part, here in routes(node, routed, option))
-    return TreeSteps(mean, dict(sorted(depths.items())), dict(sorted(leaves.items())))
-
-
-_TREES: WeakKeyDictionary[Partitioner, dict[tuple[bytes, bool], TreeSteps]] = WeakKeyDictionary()
-
-
-def cached_tree_steps(partitioner: Partitioner, candidates: Mask, greedy: bool) -> TreeSteps:
-    """:func:`tree_steps`, remembered per partitioner (one world) and candidate set."""
-    trees = _TREES.setdefault(partitioner, {})
-    key = (np.packbits(candidates).tobytes(), greedy)
-    if key not in trees:
-        trees[key] = tree_steps(partitioner, candidates, greedy)
-    return trees[key]
-
-
 def tree_goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool = False) -> StepCount:
     """Steps to a target goal in one menu tree per argument: the tree that minimises the
     mean steps over all of that argument's candidates (``greedy=False``), or the greedy
@@ -336,7 +254,7 @@ def tree_goal_steps(menu: GoalMenu, target: TargetLike, greedy: bool = False) ->
         terminal = len(candidates) <= 1 or not menu.partitioner.options(candidates.mask)
         if wanted is None:
             return (0 if terminal else 1), frozenset(candidates.names())
-        tree = cached_tree_steps(menu.partitioner, candidates.mask, greedy)
+        tree = menu.index.trees.tree_steps(candidates.mask, greedy)
         reachable = sorted((tree.depths[o], o) for o in wanted if o in tree.depths)
         if not reachable:
             return f"no accepted {name} is reachable"

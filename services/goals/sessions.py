@@ -14,7 +14,8 @@ Rules
       next choice, back or update replaces it. A new revision with the same facts only
       restamps the views (a rebase would reword the choices for nothing). Updates at the
       current revision change nothing (the latched state is re-sent to new subscribers).
-    - Relaxed reachability is computed once per revision and shared by all sessions.
+    - Relaxed reachability and the menus' indexes (:class:`IndexCache`) are computed once
+      per revision and shared by all sessions.
     - Nothing here reads the clock or depends on set order: the table is a function of
       the calls made on it, in order.
 """
@@ -30,6 +31,7 @@ import msgspec
 from schemas.goals import ActionGoal, ArgumentChoice, MenuEntry, MenuView
 from services.goals.conditions import reference_condition
 from services.goals.errors import ChoiceError, GoalsError
+from services.goals.indexes import IndexCache
 from services.goals.menu import ActionImpossible, ChoiceImpossible, GoalMenu, RebaseReport
 from services.goals.reachability import Reachability, relaxed
 from services.goals.references import Reference
@@ -108,6 +110,7 @@ class SessionTable:
         self.revision = NO_REVISION
         self.stamp_ns = 0
         self._reach = SharedReachability(reachability)
+        self.indexes = IndexCache(problem, vocabulary)
         self._sessions: dict[str, Session] = {}
         self._opened = 0
 
@@ -151,7 +154,11 @@ class SessionTable:
         if not session_id:
             session_id = self._next_id()
         menu = GoalMenu(
-            self.problem, self.state, vocabulary=self.vocabulary, reachability=self._reach
+            self.problem,
+            self.state,
+            vocabulary=self.indexes.vocabulary,
+            reachability=self._reach,
+            indexes=self.indexes,
         )
         self._sessions[session_id] = Session(session_id, menu)
         return self.view(session_id)
@@ -202,7 +209,7 @@ class SessionTable:
         session = self._session(session_id)
         menu = session.menu.menu
         entries = tuple(
-            MenuEntry(label=e.label, formula=e.formula, objects=e.objects, kind=e.kind.value)
+            MenuEntry(label=e.label, formula=e.formula, objects=e.objects, kind=e.kind, key=e.key)
             for e in menu.entries
         )
         return MenuView(

@@ -43,7 +43,6 @@ from services.goals.vocabulary import Vocabulary, words_of
 from services.goals.world import FeatureIndex, World
 
 _PLACEHOLDER = re.compile(r"\{(\d+)\}")
-OTHER_LABEL = "other"
 
 
 def article(noun_phrase: str, unique: bool) -> str:

@@ -178,7 +178,7 @@ class FeatureIndex:
         objects a non-functional feature distinguishes. Equal sets hash equal; distinct
         sets collide with probability about 2**-64 per pair (fixed weights: every run
         gives the same hashes)."""
-        weights = self.__dict__.get("_weights")
+        weights: np.ndarray | None = self.__dict__.get("_weights")
         if weights is None:
             generator = np.random.default_rng(len(self.values))
             weights = generator.integers(1, 2**63, size=len(self.values), dtype=np.uint64)
@@ -186,7 +186,8 @@ class FeatureIndex:
         rows = candidates[self.subjects]
         hashes = np.zeros(self.holders.shape, dtype=np.uint64)
         np.add.at(hashes, self.subjects[rows], weights[self.codes[rows]])
-        return hashes[candidates]
+        signatures: np.ndarray = hashes[candidates]
+        return signatures
 
     @cached_property
     def single_value(self) -> np.ndarray:
