@@ -33,6 +33,10 @@ keys are rejected with the file and the key path named. Layout::
 
 With no file, :meth:`Vocabulary.default` gives the same defaults: names split into words,
 every object an individual reference, all weights 1, generic phrases.
+
+Words (nouns, plurals, object words, phrases) become menu labels, so none may start with
+``:``: that starts the reserved keys of the menu's controls (``:back``, ``:any``,
+``:other``), which must never read as a label.
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from schemas.goals import CONTROL_KEY_PREFIX, CONTROL_KEYS
 from services.goals.errors import VocabularyError
 from services.pddl.model import Domain
 
@@ -207,6 +212,8 @@ class Vocabulary:
             _check_keys(table, _TYPE_KEYS, file, key)
             if domain is not None and name not in domain.types:
                 raise VocabularyError(file, key, f"the domain has no type {name!r}")
+            for words_key in ("noun", "plural"):
+                _check_words(table.get(words_key, ""), file, f"{key}.{words_key}")
             types[name] = TypeWords(table.get("noun"), table.get("plural"), table.get("named"))
 
         objects: dict[str, str] = {}
@@ -216,6 +223,7 @@ class Vocabulary:
             _check_keys(table, _OBJECT_KEYS, file, key)
             if "words" not in table:
                 raise VocabularyError(file, key, "missing 'words'")
+            _check_words(table["words"], file, f"{key}.words")
             objects[name] = table["words"]
 
         symbols: dict[str, SymbolWords] = {}
@@ -278,6 +286,7 @@ def _phrases(value: Any, file: str, key: str, arity: int | None) -> tuple[str, .
             file, key, f"needs one phrase per argument position ({arity}), got {len(value)}"
         )
     for position, phrase in enumerate(value):
+        _check_words(phrase, file, f"{key}[{position}]")
         for match in _PLACEHOLDER.finditer(phrase):
             index = int(match.group(1))
             if index == position or (arity is not None and index >= arity):
@@ -289,10 +298,23 @@ def _phrases(value: Any, file: str, key: str, arity: int | None) -> tuple[str, .
     return tuple(value)
 
 
+def _check_words(words: str, file: str, key: str) -> None:
+    """Words become menu labels, which must never read as a control's reserved key."""
+    if words.lstrip().startswith(CONTROL_KEY_PREFIX):
+        reserved = ", ".join(CONTROL_KEYS.values())
+        raise VocabularyError(
+            file,
+            key,
+            f"{words!r} starts with {CONTROL_KEY_PREFIX!r}, "
+            f"which is reserved for the menu's control keys ({reserved})",
+        )
+
+
 def _table(data: Mapping[str, Any], name: str, file: str, prefix: str = "") -> dict[str, Any]:
     value = data.get(name, {})
     _expect(value, dict, file, prefix + name)
-    return value
+    table: dict[str, Any] = value
+    return table
 
 
 def _expect(value: Any, kind: type, file: str, key: str) -> None:
