@@ -30,7 +30,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from services.goals import EntryKind, GoalMenu, Vocabulary
+from services.goals import EntryKind, GoalMenu, IndexCache, Vocabulary
 from services.pddl import Problem, load_domain, parse_problem
 from services.pddl.reachability import relaxed_reachability
 from services.scenarios import household
@@ -65,7 +65,8 @@ def measure(objects: int, seed: int, walks: int) -> dict[str, object]:
     reachability_cpu_s = time.process_time() - started_cpu
 
     started, started_cpu = time.perf_counter(), time.process_time()
-    session = GoalMenu(problem, vocabulary=vocabulary, reachability=reach)
+    indexes = IndexCache(problem, vocabulary)  # the walks share the world's indexes
+    session = GoalMenu(problem, vocabulary=vocabulary, reachability=reach, indexes=indexes)
     actions = [e.label for e in session.menu.entries if e.kind is EntryKind.ACTION]
     for action in actions:
         session.choose(action)
@@ -77,7 +78,7 @@ def measure(objects: int, seed: int, walks: int) -> dict[str, object]:
     rng = random.Random(seed)
     refine_s: list[float] = []
     for _ in range(walks):
-        walk = GoalMenu(problem, vocabulary=vocabulary, reachability=reach)
+        walk = GoalMenu(problem, vocabulary=vocabulary, reachability=reach, indexes=indexes)
         walk.choose(rng.choice(actions))
         for _ in range(MAX_STEPS_PER_WALK):
             if walk.is_complete:
