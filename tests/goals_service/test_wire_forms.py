@@ -1,10 +1,10 @@
 """The menu's wire forms: entry kinds are an enum that keeps its strings, entries carry
 the keys that choose them, and every form published so far still decodes.
 
-``golden/MenuView.keyed.json`` is a view as the table publishes it since entries have
-keys (the grasp menu of the mini household); ``tests/schemas/golden/goals.MenuView.json``
-is the first published form (no keys). Rewrite the keyed one with
-``REFPLAN_WRITE_GOLDEN=1`` after a deliberate change of the menu.
+The forms themselves are held by ``tests/schemas/golden/goals.MenuView*.json`` (the first,
+without keys; ``~3`` with them). ``golden/MenuView.keyed.json`` is a real view paired
+with the table that publishes it (the grasp menu of the mini household, with its keys);
+rewrite it with ``REFPLAN_WRITE_GOLDEN=1`` after a deliberate change of the menu.
 """
 
 from __future__ import annotations
