@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Protocol, TextIO
 
-from schemas.goals import MenuView
+from schemas.goals import CONTROL_KEYS, EntryKind, MenuView
 from services.cli.names import did_you_mean
 from services.cli.render import menu_text
 
@@ -74,15 +74,29 @@ def terminal_reader() -> ReadLine:
 
 
 def sent_entry(view: MenuView, text: str) -> str:
-    """What to send for `text` typed at `view`: the label of a numbered line if that label
-    is unique on the menu, else `text` as typed."""
+    """What to send for `text` typed at `view`: for a numbered line, the control's reserved
+    key (`:other`) or the label if it is unique on the menu; else `text` as typed."""
     if not text.isdigit():
         return text
     index = int(text)
+    if not 0 <= index < len(view.entries):
+        return text
+    entry = view.entries[index]
+    if entry.kind in CONTROL_KEYS:
+        return CONTROL_KEYS[entry.kind]
     labels = [e.label for e in view.entries]
-    if 0 <= index < len(labels) and labels.count(labels[index]) == 1:
-        return labels[index]
-    return text
+    return entry.label if labels.count(entry.label) == 1 else text
+
+
+def means_back(view: MenuView, text: str) -> bool:
+    """`b`/`back` go back, unless an entry of this menu is labelled so (then they choose it;
+    `:back` always goes back)."""
+    lowered = text.lower()
+    if lowered == CONTROL_KEYS[EntryKind.BACK]:
+        return True
+    return lowered in BACK and all(
+        e.label.lower() != lowered for e in view.entries if e.kind not in CONTROL_KEYS
+    )
 
 
 def refusal_text(error: ChoiceRefused, view: MenuView, text: str) -> str:
@@ -134,7 +148,7 @@ def dialogue(
             continue
         try:
             view = (
-                backend.back() if line.lower() in BACK else backend.choose(sent_entry(view, line))
+                backend.back() if means_back(view, line) else backend.choose(sent_entry(view, line))
             )
         except ChoiceRefused as error:
             print(refusal_text(error, view, line), file=out)

@@ -23,7 +23,15 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
-from schemas.goals import ActionGoal, ArgumentChoice, Goal, MenuEntry, MenuView, PddlGoal
+from schemas.goals import (
+    CONTROL_KEYS,
+    ActionGoal,
+    ArgumentChoice,
+    Goal,
+    MenuEntry,
+    MenuView,
+    PddlGoal,
+)
 from schemas.plans import PlanReply, PlanStep
 from schemas.world import Fact, WorldDelta
 
@@ -131,9 +139,16 @@ def entry_kind(entry: MenuEntry) -> str:
     return str(kind.value) if isinstance(kind, Enum) else str(kind)
 
 
-def entry_key(index: int, entry: MenuEntry) -> str:
-    """What to type for the entry: `b` for back, `a` for any, else its index."""
-    return {"back": BACK_KEY, "any": ANY_KEY}.get(entry_kind(entry), str(index))
+def entry_key(index: int, entry: MenuEntry, view: MenuView | None = None) -> str:
+    """What to type for the entry: `b` for back, `a` for any (the reserved key, `:back`,
+    when an entry of the menu is labelled `b` or `a`), else its index."""
+    short = {"back": BACK_KEY, "any": ANY_KEY}.get(entry_kind(entry))
+    if short is None:
+        return str(index)
+    taken = view is not None and any(
+        e.label.lower() == short for e in view.entries if e.kind not in CONTROL_KEYS
+    )
+    return CONTROL_KEYS[entry.kind] if taken else short
 
 
 def menu_text(view: MenuView) -> str:
@@ -149,5 +164,5 @@ def menu_text(view: MenuView) -> str:
         kind = entry_kind(entry)
         count = f"  ({len(entry.objects)})" if kind in _COUNTED else ""
         detail = f"   {entry.formula}" if kind in _DETAILED and entry.formula else ""
-        lines.append(f"  {entry_key(index, entry):>3}  {entry.label}{count}{detail}")
+        lines.append(f"  {entry_key(index, entry, view):>3}  {entry.label}{count}{detail}")
     return "\n".join(lines)

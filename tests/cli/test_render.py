@@ -166,3 +166,23 @@ def test_step_numbers_are_the_executors_across_replans() -> None:
         "g step 3 done (skill g/3)",
         "g step 2 done (skill g/4)",
     ]
+
+
+def test_back_and_any_show_their_reserved_keys_when_an_entry_is_labelled_b_or_a() -> None:
+    from schemas.goals import EntryKind, MenuEntry, MenuView
+    from services.cli.menu_prompt import means_back, sent_entry
+
+    view = MenuView(
+        session_id="s",
+        revision=0,
+        title="drop: ?",
+        entries=(
+            MenuEntry(label="b", formula="", objects=("b",), kind=EntryKind.REFINE),
+            MenuEntry(label="other", formula="", objects=(), kind=EntryKind.OTHER, key=":other"),
+            MenuEntry(label="back", formula="", objects=(), kind=EntryKind.BACK, key=":back"),
+        ),
+    )
+    text = menu_text(view)
+    assert ":back  back" in text, text
+    assert not means_back(view, "b") and means_back(view, "back") and means_back(view, ":back")
+    assert sent_entry(view, "1") == ":other" and sent_entry(view, "0") == "b"
