@@ -1,7 +1,8 @@
 """A domain's vocabulary: how its types, symbols and objects read, and how menus score.
 
-The file is TOML (read with :mod:`tomllib`); every table and key is optional, unknown
-keys are rejected with the file and the key path named. Layout::
+The file is TOML, read by the project's config loader
+(:func:`services.runtime.config.load_toml`); every table and key is optional, unknown keys
+are rejected with the file and the key path named. Layout::
 
     [menu]
     max_entries = 12      # a partition with more entries than this is never offered
@@ -42,23 +43,64 @@ Words (nouns, plurals, object words, phrases) become menu labels, so none may st
 from __future__ import annotations
 
 import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Annotated, Any
+
+import msgspec
 
 from schemas.goals import CONTROL_KEY_PREFIX, CONTROL_KEYS
 from services.goals.errors import VocabularyError
 from services.pddl.model import Domain
+from services.runtime.config import ConfigError, convert_config, load_toml
 
-_TOP_KEYS = frozenset({"menu", "weights", "defaults", "types", "objects", "symbols"})
-_MENU_KEYS = {"max_entries": int, "nesting": int}
-_WEIGHT_KEYS = {"identity": float, "type": float, "relation": float, "nested": float}
-_TYPE_KEYS = {"noun": str, "plural": str, "named": bool}
-_OBJECT_KEYS = {"words": str}
-_SYMBOL_KEYS = {"phrases": list, "adjective": bool}
+Positive = Annotated[float, msgspec.Meta(gt=0)]
+AtLeastOne = Annotated[int, msgspec.Meta(ge=1)]
+
+
+class _MenuTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    max_entries: AtLeastOne = 12
+    nesting: AtLeastOne = 2
+
+
+class _WeightsTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    identity: Positive = 1.0
+    type: Positive = 1.0
+    relation: Positive = 1.0
+    nested: Positive = 1.0
+    symbols: dict[str, Positive] = {}
+
+
+class _DefaultsTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    named: bool = True
+
+
+class _TypeTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    noun: str | None = None
+    plural: str | None = None
+    named: bool | None = None
+
+
+class _ObjectTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    words: str
+
+
+class _SymbolTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    phrases: list[str] | None = None
+    adjective: bool = False
+
+
+class _VocabularyFile(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    menu: _MenuTable = msgspec.field(default_factory=_MenuTable)
+    weights: _WeightsTable = msgspec.field(default_factory=_WeightsTable)
+    defaults: _DefaultsTable = msgspec.field(default_factory=_DefaultsTable)
+    types: dict[str, _TypeTable] = {}
+    objects: dict[str, _ObjectTable] = {}
+    symbols: dict[str, _SymbolTable] = {}
+
+
 _PLACEHOLDER = re.compile(r"\{(\d+)\}")
 
 
@@ -169,85 +211,71 @@ class Vocabulary:
         """Read and validate a vocabulary file; with ``domain``, every type, object-less
         symbol name and phrase arity is checked against it too."""
         path = Path(path)
-        file = str(path)
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as error:
-            raise VocabularyError(file, "(file)", f"not valid TOML: {error}") from None
-        except OSError as error:
-            raise VocabularyError(file, "(file)", f"cannot read: {error.strerror}") from None
-        return cls.from_mapping(data, file, domain)
+            table = load_toml(path, _VocabularyFile)
+        except ConfigError as error:
+            raise _vocabulary_error(error) from None
+        return cls._from_table(table, str(path), domain)
 
     @classmethod
     def from_mapping(
         cls, data: Mapping[str, Any], file: str = "<vocabulary>", domain: Domain | None = None
     ) -> Vocabulary:
-        _reject_unknown(data, _TOP_KEYS, file, "")
-        menu = _table(data, "menu", file)
-        _check_keys(menu, _MENU_KEYS, file, "menu")
-        for key in menu:
-            if menu[key] < 1:
-                raise VocabularyError(file, f"menu.{key}", f"must be at least 1, got {menu[key]}")
-        weights_table = _table(data, "weights", file)
-        _reject_unknown(weights_table, {*_WEIGHT_KEYS, "symbols"}, file, "weights")
-        _check_keys(
-            {k: v for k, v in weights_table.items() if k != "symbols"},
-            _WEIGHT_KEYS,
-            file,
-            "weights",
-        )
-        symbol_weights = _table(weights_table, "symbols", file, "weights.")
-        for key, value in symbol_weights.items():
-            _expect(value, float, file, f"weights.symbols.{key}")
-        for key, value in (*weights_table.items(), *symbol_weights.items()):
-            if key != "symbols" and float(value) <= 0:
-                raise VocabularyError(file, f"weights.{key}", f"must be positive, got {value}")
-        defaults = _table(data, "defaults", file)
-        _check_keys(defaults, {"named": bool}, file, "defaults")
+        """The vocabulary of an already parsed TOML document (checked like ``load``)."""
+        try:
+            table = convert_config(dict(data), _VocabularyFile, file)
+        except ConfigError as error:
+            raise _vocabulary_error(error) from None
+        return cls._from_table(table, file, domain)
 
+    @classmethod
+    def _from_table(cls, table: _VocabularyFile, file: str, domain: Domain | None) -> Vocabulary:
+        """The checks a schema cannot state: names against the domain, phrase arities and
+        placeholders, words that would read as control keys."""
         types: dict[str, TypeWords] = {}
-        for name, table in _table(data, "types", file).items():
+        for name, words in table.types.items():
             key = f"types.{name}"
-            _expect(table, dict, file, key)
-            _check_keys(table, _TYPE_KEYS, file, key)
             if domain is not None and name not in domain.types:
                 raise VocabularyError(file, key, f"the domain has no type {name!r}")
             for words_key in ("noun", "plural"):
-                _check_words(table.get(words_key, ""), file, f"{key}.{words_key}")
-            types[name] = TypeWords(table.get("noun"), table.get("plural"), table.get("named"))
+                _check_words(getattr(words, words_key) or "", file, f"{key}.{words_key}")
+            types[name] = TypeWords(words.noun, words.plural, words.named)
 
         objects: dict[str, str] = {}
-        for name, table in _table(data, "objects", file).items():
-            key = f"objects.{name}"
-            _expect(table, dict, file, key)
-            _check_keys(table, _OBJECT_KEYS, file, key)
-            if "words" not in table:
-                raise VocabularyError(file, key, "missing 'words'")
-            _check_words(table["words"], file, f"{key}.words")
-            objects[name] = table["words"]
+        for name, object_table in table.objects.items():
+            _check_words(object_table.words, file, f"objects.{name}.words")
+            objects[name] = object_table.words
 
         symbols: dict[str, SymbolWords] = {}
-        for name, table in _table(data, "symbols", file).items():
+        for name, symbol in table.symbols.items():
             key = f"symbols.{name}"
-            _expect(table, dict, file, key)
-            _check_keys(table, _SYMBOL_KEYS, file, key)
-            phrases = table.get("phrases")
-            if phrases is not None:
-                phrases = _phrases(phrases, file, f"{key}.phrases", _arity(domain, name, file, key))
-            symbols[name] = SymbolWords(phrases, table.get("adjective", False))
+            phrases = None
+            if symbol.phrases is not None:
+                phrases = _phrases(
+                    symbol.phrases, file, f"{key}.phrases", _arity(domain, name, file, key)
+                )
+            symbols[name] = SymbolWords(phrases, symbol.adjective)
 
+        weights = table.weights
         return cls(
-            max_entries=menu.get("max_entries", 12),
-            nesting=menu.get("nesting", 2),
+            max_entries=table.menu.max_entries,
+            nesting=table.menu.nesting,
             weights=Weights(
-                **{k: float(v) for k, v in weights_table.items() if k != "symbols"},
-                symbols=MappingProxyType({k: float(v) for k, v in symbol_weights.items()}),
+                identity=weights.identity,
+                type=weights.type,
+                relation=weights.relation,
+                nested=weights.nested,
+                symbols=MappingProxyType(dict(weights.symbols)),
             ),
-            named_by_default=defaults.get("named", True),
+            named_by_default=table.defaults.named,
             types=MappingProxyType(types),
             objects=MappingProxyType(objects),
             symbols=MappingProxyType(symbols),
         )
+
+
+def _vocabulary_error(error: ConfigError) -> VocabularyError:
+    return VocabularyError(error.file, error.key.removeprefix("$.") or "(file)", error.detail)
 
 
 def default_phrase(symbol_words: str, position: int, arity: int, is_function: bool) -> str:
@@ -278,9 +306,7 @@ def _arity(domain: Domain | None, symbol: str, file: str, key: str) -> int | Non
     raise VocabularyError(file, key, f"the domain has no predicate or function {symbol!r}")
 
 
-def _phrases(value: Any, file: str, key: str, arity: int | None) -> tuple[str, ...]:
-    if not isinstance(value, list) or not all(isinstance(p, str) for p in value):
-        raise VocabularyError(file, key, f"expected a list of strings, got {value!r}")
+def _phrases(value: list[str], file: str, key: str, arity: int | None) -> tuple[str, ...]:
     if arity is not None and len(value) != arity:
         raise VocabularyError(
             file, key, f"needs one phrase per argument position ({arity}), got {len(value)}"
@@ -308,38 +334,3 @@ def _check_words(words: str, file: str, key: str) -> None:
             f"{words!r} starts with {CONTROL_KEY_PREFIX!r}, "
             f"which is reserved for the menu's control keys ({reserved})",
         )
-
-
-def _table(data: Mapping[str, Any], name: str, file: str, prefix: str = "") -> dict[str, Any]:
-    value = data.get(name, {})
-    _expect(value, dict, file, prefix + name)
-    table: dict[str, Any] = value
-    return table
-
-
-def _expect(value: Any, kind: type, file: str, key: str) -> None:
-    ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        ok = True
-    if not ok:
-        raise VocabularyError(file, key, f"expected {kind.__name__}, got {value!r}")
-
-
-def _reject_unknown(
-    data: Mapping[str, Any], allowed: frozenset[str] | set[str], file: str, where: str
-) -> None:
-    for key in data:
-        if key not in allowed:
-            path = f"{where}.{key}" if where else key
-            raise VocabularyError(
-                file, path, f"unknown key (allowed: {', '.join(sorted(allowed))})"
-            )
-
-
-def _check_keys(
-    table: Mapping[str, Any], schema: Mapping[str, type], file: str, where: str
-) -> None:
-    _reject_unknown(table, set(schema), file, where)
-    for key, kind in schema.items():
-        if key in table:
-            _expect(table[key], kind, file, f"{where}.{key}")

@@ -10,6 +10,7 @@ import json
 import os
 import re
 import tomllib
+import types
 import typing
 from pathlib import Path
 from typing import Any, TypeVar
@@ -25,7 +26,17 @@ DEFAULT_PORT = 7447
 
 
 class ConfigError(ValueError):
-    """A configuration file or value is invalid; the message names file, key and value."""
+    """A configuration file or value is invalid; the message names file, key and value.
+
+    `ConfigError(file, detail, key)` keeps the file, the key (a path such as
+    `$.disturbances[0].when`, empty for the whole file) and the detail apart, for callers
+    that raise their own error kind; `ConfigError(message)` is a whole message."""
+
+    def __init__(self, file: str, detail: str | None = None, key: str = "") -> None:
+        super().__init__(file if detail is None else f"{file}: {detail}")
+        self.file = "" if detail is None else file
+        self.key = key
+        self.detail = file if detail is None else detail
 
 
 def endpoint(port: int, host: str = "127.0.0.1") -> str:
@@ -74,46 +85,113 @@ def load_toml(path: Path, config_type: type[T]) -> T:
     try:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ConfigError(f"{path}: no such file") from None
+        raise ConfigError(str(path), "no such file") from None
     except (OSError, UnicodeDecodeError) as error:
-        raise ConfigError(f"{path}: cannot read: {error}") from None
+        raise ConfigError(str(path), f"cannot read: {error}") from None
     except tomllib.TOMLDecodeError as error:
-        raise ConfigError(f"{path}: {error}") from None
+        raise ConfigError(str(path), f"not valid TOML: {error}") from None
+    return convert_config(raw, config_type, str(path))
+
+
+def convert_config(raw: Any, config_type: type[T], source: str) -> T:
+    """`raw` (a parsed TOML document from `source`) as `config_type`, checked like
+    `load_toml` does."""
+    _require_closed(config_type)
     if typing.get_origin(config_type) is dict:
         # A file of named tables: convert table by table, so errors name the table
         # (msgspec's own paths say `$[...]` for dict keys).
+        if not isinstance(raw, dict):
+            raise ConfigError(source, "expected a table of tables")
         _, table_type = typing.get_args(config_type)
         return typing.cast(
-            T, {name: _convert(path, raw[name], table_type, f"$.{name}") for name in raw}
+            T, {name: _convert(source, raw[name], table_type, f"$.{name}") for name in raw}
         )
-    loaded: T = _convert(path, raw, config_type, "$")
+    loaded: T = _convert(source, raw, config_type, "$")
     return loaded
 
 
-def _convert(path: Path, raw: Any, config_type: Any, where: str) -> Any:
+def _convert(source: str, raw: Any, config_type: Any, where: str) -> Any:
     try:
         return msgspec.convert(raw, config_type, str_keys=True)
     except msgspec.ValidationError as error:
-        message = str(error).replace("`$", f"`{where}", 1) if where != "$" else str(error)
-        if " - at `" not in message:
-            message += f" - at `{where}`"
-        raise ConfigError(f"{path}: {message}{_quoted_value(raw, str(error))}") from None
+        reason, _, at = str(error).rpartition(" - at `")
+        if not reason:
+            reason, at = str(error), "$`"
+        path = _name_dict_keys(raw, config_type, at.rstrip("`"))
+        unknown = re.match(r"Object contains unknown field `([^`]+)`", reason)
+        if unknown:
+            path += f".{unknown.group(1)}"
+        key = where + path[1:]
+        detail = f"{reason} - at `{key}`{_quoted_value(raw, path)}"
+        raise ConfigError(source, detail, key) from None
 
 
-def _quoted_value(raw: Any, message: str) -> str:
-    """`, got <value>` for the value at the `$...` path a msgspec error names, if any."""
-    _, _, where = message.rpartition(" - at `")
-    if not where.startswith("$"):
-        return ""
+def _name_dict_keys(raw: Any, config_type: Any, path: str) -> str:
+    """msgspec's error `path` with each `[...]` (a dict key it does not name) replaced by
+    `.<key>` of the first entry there that fails to convert."""
+    steps = re.findall(r"\.([^.\[]+)|\[(\d+|\.\.\.)\]", path.removeprefix("$"))
+    named = "$"
+    value, hint = raw, config_type
+    for name, index in steps:
+        hint = _unwrapped(hint, value)
+        try:
+            if index == "...":
+                value_hint = typing.get_args(hint)[1]
+                name = next(k for k, v in value.items() if not _converts(v, value_hint))
+                value, hint = value[name], value_hint
+                named += f".{name}"
+            elif index:
+                value, hint = value[int(index)], typing.get_args(hint)[0]
+                named += f"[{index}]"
+            else:
+                value = value[name]
+                hint = typing.get_type_hints(hint, include_extras=True)[name]
+                named += f".{name}"
+        except (KeyError, IndexError, TypeError, StopIteration, AttributeError):
+            return path
+    return named
+
+
+def _unwrapped(hint: Any, value: Any) -> Any:
+    """The container type a value of `hint` has: Annotated and unions peeled off."""
+    while True:
+        origin = typing.get_origin(hint)
+        if origin is typing.Annotated:
+            hint = typing.get_args(hint)[0]
+        elif origin in (typing.Union, types.UnionType):
+            members = [m for m in typing.get_args(hint) if m is not type(None)]
+            fitting = [m for m in members if _converts(value, m)] or members
+            hint = next(
+                (m for m in fitting if isinstance(value, dict) == _is_mapping(m)), fitting[0]
+            )
+        else:
+            return hint
+
+
+def _is_mapping(hint: Any) -> bool:
+    return typing.get_origin(hint) is dict or (
+        isinstance(hint, type) and issubclass(hint, msgspec.Struct)
+    )
+
+
+def _converts(value: Any, hint: Any) -> bool:
+    try:
+        msgspec.convert(value, hint, str_keys=True)
+    except msgspec.ValidationError:
+        return False
+    return True
+
+
+def _quoted_value(raw: Any, path: str) -> str:
+    """` (value: <value>)` for the value at `path` (`$.a.b[0]`), if there is one."""
     value = raw
-    for step in re.findall(r"\.([^.\[`]+)|\[(\d+)\]", where.rstrip("`")):
-        name, index = step
+    for name, index in re.findall(r"\.([^.\[]+)|\[(\d+)\]", path.removeprefix("$")):
         try:
             value = value[int(index)] if index else value[name]
         except (KeyError, IndexError, TypeError):
             return ""
     text = repr(value)
-    return f", got {text[:120]}{'...' if len(text) > 120 else ''}"
+    return f" (value: {text[:120]}{'...' if len(text) > 120 else ''})"
 
 
 _CLOSED: set[Any] = set()  # config types already checked

@@ -22,17 +22,21 @@ def load_text(tmp_path: Path, text: str, domain: Domain | None = None) -> Vocabu
 @pytest.mark.parametrize(
     ("text", "key", "message"),
     [
-        ("[colours]\nred = 1\n", "colours", "unknown key"),
-        ("[menu]\nmax_entry = 3\n", "menu.max_entry", "unknown key"),
-        ("[menu]\nmax_entries = '12'\n", "menu.max_entries", "expected int"),
-        ("[menu]\nnesting = 0\n", "menu.nesting", "at least 1"),
-        ("[weights]\nidentity = true\n", "weights.identity", "expected float"),
-        ("[weights]\ntype = -1.0\n", "weights.type", "must be positive"),
-        ("[weights.symbols]\nin = 'high'\n", "weights.symbols.in", "expected float"),
-        ("[types.cup]\nnoun = 'cup'\ncolour = 'red'\n", "types.cup.colour", "unknown key"),
+        ("[colours]\nred = 1\n", "colours", "unknown field `colours`"),
+        ("[menu]\nmax_entry = 3\n", "menu.max_entry", "unknown field `max_entry`"),
+        ("[menu]\nmax_entries = '12'\n", "menu.max_entries", "Expected `int`, got `str`"),
+        ("[menu]\nnesting = 0\n", "menu.nesting", "Expected `int` >= 1"),
+        ("[weights]\nidentity = true\n", "weights.identity", "Expected `float`, got `bool`"),
+        ("[weights]\ntype = -1.0\n", "weights.type", "Expected `float` > 0.0"),
+        ("[weights.symbols]\nin = 'high'\n", "weights.symbols.in", "Expected `float`, got `str`"),
+        (
+            "[types.cup]\nnoun = 'cup'\ncolour = 'red'\n",
+            "types.cup.colour",
+            "unknown field `colour`",
+        ),
         ("[types.teapot]\nnoun = 'teapot'\n", "types.teapot", "no type 'teapot'"),
-        ("[objects.me]\nname = 'me'\n", "objects.me.name", "unknown key"),
-        ("[objects.me]\n", "objects.me", "missing 'words'"),
+        ("[objects.me]\nname = 'me'\n", "objects.me.name", "unknown field `name`"),
+        ("[objects.me]\n", "objects.me", "missing required field `words`"),
         ("[symbols.smell]\nphrases = ['x', 'y']\n", "symbols.smell", "no predicate or function"),
         (
             "[symbols.position]\nphrases = ['on {1}']\n",
@@ -44,7 +48,11 @@ def load_text(tmp_path: Path, text: str, domain: Domain | None = None) -> Vocabu
             "symbols.position.phrases[0]",
             "not another argument position",
         ),
-        ("[symbols.colored]\nadjective = 'yes'\n", "symbols.colored.adjective", "expected bool"),
+        (
+            "[symbols.colored]\nadjective = 'yes'\n",
+            "symbols.colored.adjective",
+            "Expected `bool`, got `str`",
+        ),
     ],
 )
 def test_errors_name_file_and_key(
@@ -63,7 +71,7 @@ def test_malformed_toml_is_reported_for_the_file(tmp_path: Path) -> None:
 
 
 def test_missing_file(tmp_path: Path) -> None:
-    with pytest.raises(VocabularyError, match="cannot read"):
+    with pytest.raises(VocabularyError, match="no such file"):
         Vocabulary.load(tmp_path / "nope.toml")
 
 

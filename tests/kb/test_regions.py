@@ -66,7 +66,7 @@ def test_region_map_errors_name_file_and_value(tmp_path: Path) -> None:
         ('margn_m = 0.1\n[[regions]]\nbase = "a"\nmin_m = [0,0,0]\nmax_m = [1,1,1]\n', "`margn_m`"),
         (
             '[[regions]]\nbase = "a"\nmin_m = [0,0,0]\nmax_m = [1,1,1]\ncolour = "red"\n',
-            "`$.regions[0]`",
+            "`$.regions[0].colour`",
         ),
     ],
 )

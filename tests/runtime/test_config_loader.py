@@ -36,20 +36,22 @@ def write(tmp_path: Path, text: str) -> Path:
 
 def test_a_misspelled_inner_key_is_refused_with_file_key_and_path(tmp_path: Path) -> None:
     path = write(tmp_path, 'name = "x"\n[[events]]\nwhne = 3\n')
-    with pytest.raises(ConfigError, match=r"unknown field `whne` - at `\$\.events\[0\]`") as info:
+    with pytest.raises(
+        ConfigError, match=r"unknown field `whne` - at `\$\.events\[0\]\.whne` \(value: 3\)"
+    ) as info:
         load_toml(path, Outer)
     assert str(path) in str(info.value)
 
 
 def test_a_bad_value_is_quoted(tmp_path: Path) -> None:
     path = write(tmp_path, 'name = "x"\n[[events]]\nat_s = "soon"\n')
-    with pytest.raises(ConfigError, match=r"at `\$\.events\[0\]\.at_s`, got 'soon'"):
+    with pytest.raises(ConfigError, match=r"at `\$\.events\[0\]\.at_s` \(value: 'soon'\)"):
         load_toml(path, Outer)
 
 
 def test_named_tables_are_named_in_errors(tmp_path: Path) -> None:
     path = write(tmp_path, '[first]\nname = "x"\n[second]\nnmae = "y"\n')
-    with pytest.raises(ConfigError, match=r"at `\$\.second`"):
+    with pytest.raises(ConfigError, match=r"at `\$\.second\.nmae`"):
         load_toml(path, dict[str, Outer])
 
 
@@ -66,3 +68,14 @@ def test_unreadable_and_invalid_files_say_so(tmp_path: Path) -> None:
         load_toml(tmp_path / "missing.toml", Outer)
     with pytest.raises(ConfigError, match=r"c\.toml: .*line 1"):
         load_toml(write(tmp_path, "name = \n"), Outer)
+
+
+class Tables(msgspec.Struct, forbid_unknown_fields=True):
+    things: dict[str, Inner] = {}
+
+
+def test_keys_of_tables_inside_a_config_are_named(tmp_path: Path) -> None:
+    path = write(tmp_path, '[things.good]\nat_s = 1\n[things.bad]\nat_s = "x"\n')
+    with pytest.raises(ConfigError, match=r"at `\$\.things\.bad\.at_s` \(value: 'x'\)") as info:
+        load_toml(path, Tables)
+    assert info.value.key == "$.things.bad.at_s" and info.value.file == str(path)

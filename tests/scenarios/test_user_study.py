@@ -65,12 +65,15 @@ def test_target_goal_accepts_only_listed_objects():
     [
         (
             '[a]\ntitle="t"\nproblem="p"\ncolour=1\ngoals=[{action="x", arguments={}}]',
-            r"unknown field `colour` - at `\$\.a`",
+            r"unknown field `colour` - at `\$\.a\.colour`",
         ),
-        ('[a]\ntitle="t"\nproblem="p"\ngoals=[]', r"length >= 1 - at `\$\.a\.goals`, got \[\]"),
+        (
+            '[a]\ntitle="t"\nproblem="p"\ngoals=[]',
+            r"length >= 1 - at `\$\.a\.goals` \(value: \[\]\)",
+        ),
         (
             '[a]\ntitle="t"\nproblem="p"\ngoals=[{action="x", arguments={y=[]}}]',
-            r"at `\$\.a\.goals\[0\]\.arguments",
+            r"at `\$\.a\.goals\[0\]\.arguments\.y",
         ),
         ('[a]\ntitle="t"\ngoals=[{action="x", arguments={}}]', "missing required field `problem`"),
     ],
