@@ -6,6 +6,7 @@ import msgspec
 
 from schemas.base import Kind, Message, Topic
 from schemas.camera import Pose
+from schemas.skills import SkillStatus
 
 
 class MoveObject(msgspec.Struct, frozen=True, kw_only=True, tag=True):
@@ -37,7 +38,7 @@ class OnSkill(msgspec.Struct, frozen=True, kw_only=True, tag=True):
 
     action: str
     args: tuple[str, ...] = ()
-    status: str = "started"
+    status: SkillStatus = SkillStatus.STARTED
 
 
 Trigger = AtStep | OnSkill

@@ -8,11 +8,19 @@ from schemas.base import Kind, Message, Topic
 
 
 class SkillCall(Message, frozen=True, kw_only=True):
+    """Run a skill. The robot owns the clock; `stamp_ns` is the caller's latest sim time.
+
+    The skill contract: a skill ends (SUCCEEDED or FAILED, with a reason) by
+    `deadline_ns` of sim time, or the caller gives up on it; a skill's effects reach the
+    kb before its SUCCEEDED event, and if the robot cannot deliver them by the deadline
+    the skill FAILS saying so. A restarted robot knows no skill of its predecessor."""
+
     skill_id: str
     action: str  # the PDDL action the skill implements: approach, grasp, drop, ...
     args: tuple[str, ...]
     plan_id: str = ""
     goal_id: str = ""
+    deadline_ns: int = 0  # sim time by which the skill must have ended; 0: no deadline
 
 
 class SkillAccepted(Message, frozen=True, kw_only=True):

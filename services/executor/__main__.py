@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from services.executor.service import ExecutorService
+from services.executor.deadlines import BudgetError, SkillBudgets
+from services.executor.service import DEFAULT_ROBOT, ExecutorService
 from services.pddl import PddlError, load_domain, load_problem
 from services.runtime.lifecycle import ServiceContext, run_service
 
@@ -35,7 +36,21 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         "--plan-timeout-s",
         type=float,
         default=60.0,
-        help="wait this long for the planner (default: %(default)s)",
+        help="wait this long for one plan reply (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--skill-deadline",
+        action="append",
+        default=[],
+        metavar="ACTION=SECONDS",
+        help="sim seconds a skill of ACTION may take before it is cancelled and its step "
+        "replanned; *=SECONDS for every other action (default: *=30)",
+    )
+    parser.add_argument(
+        "--robot",
+        default=DEFAULT_ROBOT,
+        help="the service name of the robot, whose health token is watched "
+        "(default: %(default)s)",
     )
     return parser.parse_args(argv)
 
@@ -44,7 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
         problem = load_problem(args.problem, load_domain(args.domain))
-    except PddlError as error:
+        budgets = SkillBudgets.parse(args.skill_deadline)
+    except (PddlError, BudgetError) as error:
         print(f"executor: error: {error}", file=sys.stderr)
         return 2
 
@@ -55,7 +71,10 @@ def main(argv: list[str] | None = None) -> int:
             run_dir=args.run_dir,
             max_replans=args.max_replans,
             plan_timeout_s=args.plan_timeout_s,
+            budgets=budgets,
+            robot=args.robot,
         )
+        ctx.at_close(service.stop)
         service.start()
         while not service.world.fetch() and not ctx.stop.wait(0.2):
             pass  # the kb starts before the executor in every stack; this covers restarts

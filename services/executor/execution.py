@@ -16,12 +16,19 @@ Rules:
 - The execution ends as soon as the goal holds, also when the world made it true, and
   fails with the planner's reason when no plan exists; after `max_replans` replans it
   gives up.
+- Robot faults (the skill contract): a skill that has not ended (or whose effects have
+  not shown) by its deadline in sim time (`SkillBudgets`, counted on `sim/clock`) is
+  cancelled and its step failed; a robot whose health token went away and came back
+  fails the step that ran ("robot restarted during ..."); while the robot is away
+  nothing is dispatched, and a robot that stays away ends the goal. So a goal never
+  waits without a bound.
+- Steps are numbered across replans (and, through `skill_count`, executor restarts).
 """
 
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from schemas.execution import (
     ExecutionChange,
@@ -32,11 +39,13 @@ from schemas.execution import (
     Replanned,
     ReplanReason,
     StepFailed,
+    StepFailure,
     StepStarted,
     StepSucceeded,
 )
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.skills import SkillEvent, SkillStatus
+from services.executor.deadlines import NS_PER_S, SkillBudgets
 from services.pddl import PddlError, Problem, State
 from services.pddl.semantics import effects, is_applicable
 from services.world.facts import from_wire
@@ -54,6 +63,7 @@ class RequestPlan:
 class CallSkill:
     skill_id: str
     step: PlanStep
+    deadline_ns: int = 0  # 0: not known yet (no clock seen)
 
 
 @dataclass(frozen=True)
@@ -109,15 +119,21 @@ class Execution:
     revision: int
     max_replans: int = DEFAULT_MAX_REPLANS
     skill_prefix: str = ""  # skill ids are <prefix>/<n>; default: the goal id
+    skill_count: int = 0  # steps dispatched so far (by earlier executor processes too)
+    budgets: SkillBudgets = field(default_factory=SkillBudgets)
+    now_ns: int | None = None  # the latest sim time on `sim/clock`; None: none seen yet
+    robot_up: bool = True  # its health token is there (assumed until seen to go away)
     phase: Phase = Phase.PLANNING
     plan: PlanReply | None = None
     index: int = 0  # the step being executed or next
     skill_id: str = ""  # the running skill, "" if none
     skill_succeeded: bool = False  # ... and is only waiting for its effects to show
-    skill_count: int = 0
+    number: int = 0  # the goal-wide number of the step being executed
+    deadline_ns: int | None = None  # ... by which it must be done (None: not yet known)
     replans: int = 0
     pending_replan: tuple[ReplanReason, str] | None = None
     robot_busy: bool = False  # a dispatch was refused because another skill runs
+    interrupted: str = ""  # the skill that ran when the robot went away
 
     # -- inputs --------------------------------------------------------------------------
     def start(self) -> list[Command]:
@@ -156,10 +172,12 @@ class Execution:
         if self.goal.holds_in(state, self.problem):
             if expected and self.skill_id and self._effects_visible():
                 # The running step's own effects reached the goal: that step is done.
+                assert self.plan is not None
                 done = StepSucceeded(
                     plan_id=self.plan.plan_id,
-                    index=self.index,  # type: ignore[union-attr]
+                    index=self.index,
                     skill_id=self.skill_id,
+                    number=self.number,
                 )
                 return [Emit(done), *self._finish(GoalReached(revision=revision))]
             by_world = not expected or self.plan is None
@@ -185,7 +203,9 @@ class Execution:
                 self.skill_succeeded = True
                 return self._step_done() if self._effects_visible() else []
             case SkillStatus.FAILED:
-                return self._step_failed(event.reason or "the skill failed")
+                return self._step_failed(
+                    event.reason or "the skill failed", StepFailure.SKILL_FAILED
+                )
         return []
 
     def on_skill_rejected(self, skill_id: str, reason: str, busy: bool) -> list[Command]:
@@ -196,7 +216,56 @@ class Execution:
         if busy:
             self.robot_busy = True
             return []
-        return self._step_failed(reason, skill_id)
+        return self._step_failed(reason, StepFailure.REFUSED, skill_id)
+
+    def on_clock(self, now_ns: int) -> list[Command]:
+        """Sim time moved on: give up on a step whose deadline has passed."""
+        self.now_ns = now_ns if self.now_ns is None else max(self.now_ns, now_ns)
+        if self.phase is not Phase.STEPPING or not (self.skill_id or self.robot_busy):
+            return []
+        if self.deadline_ns is None:  # dispatched before any clock was seen: count from now
+            self.deadline_ns = self.now_ns + self._budget_ns()
+            return []
+        if self.now_ns <= self.deadline_ns:
+            return []
+        budget = f"its deadline ({self._budget_s():g} s of sim time)"
+        what = self._step_text()
+        if self.robot_busy:
+            self.robot_busy = False
+            reason = f"{what}: the robot stayed busy with another skill past {budget}"
+            return self._step_failed(reason, StepFailure.DEADLINE, self._skill_name())
+        if self.skill_succeeded:
+            reason = f"{what} succeeded, but its effects did not show in the kb by {budget}"
+            return self._step_failed(reason, StepFailure.DEADLINE)
+        stop: list[Command] = [CancelSkill(self.skill_id)]
+        reason = f"{what} did not end by {budget}"
+        return stop + self._step_failed(reason, StepFailure.DEADLINE)
+
+    def on_robot(self, alive: bool) -> list[Command]:
+        """The robot's health token came or went. A robot that came back is a new one:
+        the skill that ran when it went away will never end, so its step fails."""
+        if alive is self.robot_up:
+            return []
+        self.robot_up = alive
+        if not alive:
+            if self.skill_id and not self.skill_succeeded:
+                self.interrupted = self.skill_id
+            return []
+        interrupted, self.interrupted = self.interrupted, ""
+        self.robot_busy = False  # the new robot runs nothing
+        if self.phase is not Phase.STEPPING:
+            return []
+        if interrupted and interrupted == self.skill_id and not self.skill_succeeded:
+            reason = f"robot restarted during {self._step_text()}"
+            stop: list[Command] = [CancelSkill(interrupted)]  # in case a retried call got in
+            return stop + self._step_failed(reason, StepFailure.ROBOT_RESTARTED)
+        return self._advance()
+
+    def on_robot_lost(self, reason: str) -> list[Command]:
+        """The robot stayed away longer than the caller waits for a restart."""
+        if self.phase is Phase.DONE or self.robot_up:
+            return []
+        return self._finish(GoalFailed(outcome=PlanOutcome.ERROR, reason=reason))
 
     def cancel(self) -> list[Command]:
         """End the execution; a skill still running is stopped."""
@@ -210,7 +279,7 @@ class Execution:
     def _advance(self) -> list[Command]:
         """Dispatch the next step, if nothing runs and its precondition holds."""
         assert self.plan is not None
-        if self.skill_id or self.robot_busy:
+        if self.skill_id or self.robot_busy or not self.robot_up:
             return []
         if self.pending_replan is not None:
             reason, detail = self.pending_replan
@@ -228,16 +297,34 @@ class Execution:
                 f"at revision {self.revision}",
             )
         self.skill_count += 1
-        self.skill_id = f"{self.skill_prefix or self.goal_id}/{self.skill_count}"
+        self.number = self.skill_count
+        self.skill_id = self._skill_name()
         self.skill_succeeded = False
-        return [
-            Emit(
-                StepStarted(
-                    plan_id=self.plan.plan_id, index=self.index, skill_id=self.skill_id, step=step
-                )
-            ),
-            CallSkill(self.skill_id, step),
-        ]
+        self.deadline_ns = None if self.now_ns is None else self.now_ns + self._budget_ns()
+        started = StepStarted(
+            plan_id=self.plan.plan_id,
+            index=self.index,
+            skill_id=self.skill_id,
+            step=step,
+            number=self.number,
+            deadline_ns=self.deadline_ns or 0,
+        )
+        return [Emit(started), CallSkill(self.skill_id, step, self.deadline_ns or 0)]
+
+    def _skill_name(self) -> str:
+        return f"{self.skill_prefix or self.goal_id}/{self.number}"
+
+    def _step_text(self) -> str:
+        assert self.plan is not None
+        step = self.plan.steps[self.index]
+        return f"({' '.join((step.action, *step.args))})"
+
+    def _budget_ns(self) -> int:
+        assert self.plan is not None
+        return self.budgets.budget_ns(self.plan.steps[self.index].action)
+
+    def _budget_s(self) -> float:
+        return self._budget_ns() / NS_PER_S
 
     def _effects_visible(self) -> bool:
         assert self.plan is not None
@@ -247,20 +334,24 @@ class Execution:
 
     def _step_done(self) -> list[Command]:
         assert self.plan is not None
-        done = StepSucceeded(plan_id=self.plan.plan_id, index=self.index, skill_id=self.skill_id)
+        done = StepSucceeded(
+            plan_id=self.plan.plan_id, index=self.index, skill_id=self.skill_id, number=self.number
+        )
         self.index += 1
-        self.skill_id, self.skill_succeeded = "", False
+        self.skill_id, self.skill_succeeded, self.deadline_ns = "", False, None
         return [Emit(done), *self._advance()]
 
-    def _step_failed(self, reason: str, skill_id: str = "") -> list[Command]:
+    def _step_failed(self, reason: str, failure: StepFailure, skill_id: str = "") -> list[Command]:
         assert self.plan is not None
         failed = StepFailed(
             plan_id=self.plan.plan_id,
             index=self.index,
             skill_id=skill_id or self.skill_id,
             reason=reason,
+            number=self.number,
+            failure=failure,
         )
-        self.skill_id, self.skill_succeeded = "", False
+        self.skill_id, self.skill_succeeded, self.deadline_ns = "", False, None
         self.pending_replan = None
         return [Emit(failed), *self._replan(ReplanReason.STEP_FAILED, reason)]
 
@@ -279,7 +370,7 @@ class Execution:
             return []
         if self.skill_succeeded:
             self.index += 1
-            self.skill_id, self.skill_succeeded = "", False
+            self.skill_id, self.skill_succeeded, self.deadline_ns = "", False, None
         return self._replan(ReplanReason.PLAN_INVALID, why)
 
     def _replan(self, reason: ReplanReason, detail: str) -> list[Command]:

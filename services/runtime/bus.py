@@ -88,6 +88,24 @@ class Dispatcher:
             self._pending += 1
         self._calls.put(call)
 
+    def hold(self) -> Callable[[], None]:
+        """Count outside work done for this dispatcher (a request in flight whose answer
+        will be submitted here) as pending until the returned release is called, so
+        `busy` never shows a gap between a handler and the input its request brings."""
+        with self._idle:
+            self._pending += 1
+        released = threading.Event()
+
+        def release() -> None:
+            if released.is_set():
+                return
+            released.set()
+            with self._idle:
+                self._pending -= 1
+                self._idle.notify_all()
+
+        return release
+
     @property
     def busy(self) -> bool:
         """Whether a call is queued or running (a handler may submit more meanwhile)."""
