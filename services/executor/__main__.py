@@ -49,8 +49,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument(
         "--robot",
         default=DEFAULT_ROBOT,
-        help="the service name of the robot, whose health token is watched "
-        "(default: %(default)s)",
+        help="the service name of the robot, whose health token is watched (default: %(default)s)",
     )
     return parser.parse_args(argv)
 

@@ -45,8 +45,7 @@ class SkillBudgets:
                 seconds = math.nan
             if not sep or not action or not math.isfinite(seconds) or seconds <= 0:
                 raise BudgetError(
-                    f"expected ACTION=SECONDS (or *=SECONDS) with a positive number, "
-                    f"got {entry!r}"
+                    f"expected ACTION=SECONDS (or *=SECONDS) with a positive number, got {entry!r}"
                 )
             if action == "*":
                 default_s = seconds

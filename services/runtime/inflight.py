@@ -17,6 +17,7 @@ Rules:
 
 from __future__ import annotations
 
+import functools
 import logging
 import threading
 import time
@@ -74,15 +75,15 @@ def request_in_background(
         try:
             reply = _ask(bus, topic, request, fill, inflight, timeout_s, patience_s)
         except RequestError as error:
-            deliver(lambda: on_error(error))
+            deliver(functools.partial(on_error, error))
         except Exception as error:  # the bus closing under the request, or a bug
             log.warning("%s: request failed: %s: %s", inflight.key, type(error).__name__, error)
             failed = RequestError(
                 ErrorReply(code=ErrorCode.INTERNAL, key=inflight.key, detail=str(error))
             )
-            deliver(lambda: on_error(failed))
+            deliver(functools.partial(on_error, failed))
         else:
-            deliver(lambda: on_reply(reply))
+            deliver(functools.partial(on_reply, reply))
         finally:
             release()
 

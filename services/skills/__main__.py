@@ -6,17 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-import msgspec
-
 from schemas.disturb import Disturbance
 from services.pddl import PddlError, load_domain, load_problem
+from services.runtime.config import ConfigError
 from services.runtime.lifecycle import ServiceContext, run_service
-from services.skills.service import SkillServer, run_clock
+from services.skills.journal import RobotJournal
+from services.skills.script import load_script
+from services.skills.service import DEFAULT_EFFECTS_PATIENCE_S, SkillServer, run_clock
 from services.skills.symbolic import SkillRefused, SymbolicRobot
-
-
-class _Script(msgspec.Struct, forbid_unknown_fields=True):
-    disturbances: list[Disturbance] = []
 
 
 def _duration(text: str) -> tuple[str, int]:
@@ -74,6 +71,19 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         metavar="FILE",
         help="TOML script: [[disturbances]] with disturbance_id, change, when",
     )
+    parser.add_argument(
+        "--run-dir",
+        type=Path,
+        help="the run's folder: the robot journals its clock, consumed disturbances and "
+        "calls in <run-dir>/skills and resumes from them after a restart",
+    )
+    parser.add_argument(
+        "--effects-patience-s",
+        type=float,
+        default=DEFAULT_EFFECTS_PATIENCE_S,
+        help="sim seconds a skill's effects are offered to a kb that does not answer, "
+        "for calls without a deadline (default: %(default)s)",
+    )
     return parser.parse_args(argv)
 
 
@@ -81,12 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
         problem = load_problem(args.problem, load_domain(args.domain))
-        script = (
-            msgspec.toml.decode(args.disturbances.read_bytes(), type=_Script)
-            if args.disturbances
-            else _Script()
-        )
-    except (PddlError, OSError, msgspec.ValidationError, msgspec.DecodeError) as error:
+        script = load_script(args.disturbances) if args.disturbances else ()
+    except (PddlError, ConfigError) as error:
         print(f"skills: error: {error}", file=sys.stderr)
         return 2
     failures: dict[str, set[int]] = {}
@@ -94,14 +100,24 @@ def main(argv: list[str] | None = None) -> int:
         failures.setdefault(action, set()).add(number)
     robot = SymbolicRobot(problem, dict([("*", 20), *args.duration]), failures)
     try:
-        for disturbance in script.disturbances:
+        for disturbance in script:
             robot.disturb(disturbance)
     except SkillRefused as error:
         print(f"skills: error: {args.disturbances}: {error.detail}", file=sys.stderr)
         return 2
 
     def serve(ctx: ServiceContext) -> None:
-        server = SkillServer(ctx.bus, robot, dt_ns=round(args.dt_s * 1e9))
+        journal = RobotJournal(args.run_dir / "skills") if args.run_dir else None
+        if journal is not None:
+            ctx.at_close(journal.close)
+            resume(robot, journal, script)
+        server = SkillServer(
+            ctx.bus,
+            robot,
+            dt_ns=round(args.dt_s * 1e9),
+            journal=journal,
+            effects_patience_s=args.effects_patience_s,
+        )
         server.start()
         if server.world.fetch():
             robot.world_changed(server.world.state)
@@ -109,6 +125,17 @@ def main(argv: list[str] | None = None) -> int:
         run_clock(server, ctx.stop, args.step_period_s or args.dt_s)
 
     return run_service("skills", serve)
+
+
+def resume(robot: SymbolicRobot, journal: RobotJournal, script: tuple[Disturbance, ...]) -> None:
+    """Take up what a predecessor journalled: its clock, its calls, the disturbances it
+    armed; whatever it fired stays consumed."""
+    memory = journal.load()
+    robot.resume(memory.step, memory.calls)
+    robot.pending = [d for d in robot.pending if d.disturbance_id not in memory.fired]
+    for disturbance in memory.armed:
+        if disturbance.disturbance_id not in memory.fired:
+            robot.disturb(disturbance)
 
 
 if __name__ == "__main__":

@@ -1,15 +1,29 @@
 """The symbolic skill server: the bus adapter of `SymbolicRobot`.
 
-Its main loop advances the robot one step every `dt_s` of wall time (or as fast as the
-bus allows with `--fast`); each step is handed to the bus dispatcher, so steps, skill
-calls, disturbances and kb deltas are handled one at a time, in arrival order. A skill's
-effects are sent to the kb (and acknowledged) before its SUCCEEDED event is published.
+Its main loop advances the robot one step every `dt_s` of wall time; each step is handed
+to the bus dispatcher, so steps, skill calls, disturbances and kb deltas are handled one
+at a time, in arrival order.
+
+Rules:
+- The robot's outputs leave in order through an outbox: a kb update (a disturbance's
+  change, a skill's effects) is sent in the background and acknowledged before anything
+  after it, so a skill's effects reach the kb before its SUCCEEDED event is published,
+  while the clock keeps running.
+- A kb that does not answer (restarting, paused) is asked again until it does or, for a
+  skill's effects, until the skill's deadline (the call's `deadline_ns`, else
+  `effects_patience_ns` after the skill ended) has passed in sim time: then the skill
+  ends FAILED saying so. A kb that refuses a skill's effects fails the skill too.
+- While effects are on their way the robot is busy: a new call is refused.
+- With a journal (the run's folder) the clock, the consumed disturbances and the call
+  counts survive a restart; sim time never goes backwards.
 """
 
 from __future__ import annotations
 
+import collections
 import logging
 import threading
+from dataclasses import dataclass
 
 from schemas.clock import CLOCK, Clock
 from schemas.disturb import SIM_DISTURB, Disturbance, DisturbanceAccepted
@@ -23,22 +37,55 @@ from schemas.skills import (
     SkillCancel,
     SkillCancelled,
     SkillEvent,
+    SkillStatus,
 )
 from schemas.world import KB_DELTA, KB_UPDATE, DeltaCause, StateUpdate, WorldDelta
 from services.runtime.bus import Bus, RequestError, ServiceError
+from services.runtime.inflight import Inflight, request_in_background
+from services.skills.journal import (
+    DisturbanceArmed,
+    DisturbanceFired,
+    RobotJournal,
+    SkillCalled,
+)
 from services.skills.symbolic import Output, SkillRefused, SkillUpdate, SymbolicRobot, WorldChange
 from services.world.facts import to_wire
 from services.world.mirror import WorldMirror
 
 log = logging.getLogger("refplan.skills")
 
+KB_UPDATE_TIMEOUT_S = 5.0
+DEFAULT_EFFECTS_PATIENCE_S = 30.0
+
+
+@dataclass
+class _Outgoing:
+    """An output on its way: its kb update (None once acknowledged), then its event."""
+
+    output: Output
+    update: StateUpdate | None
+    deadline_ns: int = 0  # for a skill's effects: give up on the kb after this sim time
+
 
 class SkillServer:
-    def __init__(self, bus: Bus, robot: SymbolicRobot, *, dt_ns: int) -> None:
+    def __init__(
+        self,
+        bus: Bus,
+        robot: SymbolicRobot,
+        *,
+        dt_ns: int,
+        journal: RobotJournal | None = None,
+        effects_patience_s: float = DEFAULT_EFFECTS_PATIENCE_S,
+    ) -> None:
         self.bus = bus
         self.robot = robot
         self.dt_ns = dt_ns
+        self.journal = journal
+        self.effects_patience_ns = round(effects_patience_s * 1e9)
         self.world = WorldMirror(bus, robot.problem.init)
+        self.outbox: collections.deque[_Outgoing] = collections.deque()
+        self.sending: Inflight | None = None
+        self.deadlines: dict[str, int] = {}  # skill id -> the call's deadline_ns
 
     def start(self) -> None:
         self.bus.subscribe(KB_DELTA, self.on_delta)
@@ -50,16 +97,30 @@ class SkillServer:
     def stamp_ns(self) -> int:
         return self.robot.step * self.dt_ns
 
+    # -- inputs --------------------------------------------------------------------------
     def on_delta(self, delta: WorldDelta, _key: str) -> None:
         if self.world.apply(delta):
             self.robot.world_changed(self.world.state)
 
     def on_call(self, call: SkillCall, _key: str) -> SkillAccepted:
+        finishing = next(
+            (o.output for o in self.outbox if isinstance(o.output, SkillUpdate) and o.update),
+            None,
+        )
+        if finishing is not None:
+            raise ServiceError(
+                ErrorCode.CONFLICT,
+                f"busy delivering the effects of skill {finishing.skill_id!r} to the kb",
+            )
         try:
             step = self.robot.call(call)
         except SkillRefused as refused:
             code = ErrorCode.CONFLICT if refused.busy else ErrorCode.INVALID
             raise ServiceError(code, refused.detail) from None
+        if self.journal is not None:
+            self.journal.append(SkillCalled(skill_id=call.skill_id, action=call.action, step=step))
+        if call.deadline_ns:
+            self.deadlines[call.skill_id] = call.deadline_ns
         self._emit(self.robot.started())
         return SkillAccepted(stamp_ns=self.stamp_ns, skill_id=call.skill_id, step=step)
 
@@ -78,6 +139,8 @@ class SkillServer:
             self.robot.disturb(disturbance)
         except SkillRefused as refused:
             raise ServiceError(ErrorCode.INVALID, refused.detail) from None
+        if self.journal is not None:
+            self.journal.append(DisturbanceArmed(disturbance=disturbance))
         return DisturbanceAccepted(
             stamp_ns=self.stamp_ns, disturbance_id=disturbance.disturbance_id
         )
@@ -85,62 +148,136 @@ class SkillServer:
     def tick(self) -> None:
         """One step of the robot's clock (runs on the dispatcher)."""
         outputs = self.robot.advance()
+        if self.journal is not None:
+            self.journal.lease(self.robot.step)
         self.bus.publish(
             CLOCK, Clock(stamp_ns=self.stamp_ns, step=self.robot.step, dt_ns=self.dt_ns)
         )
+        self._check_effects_deadline()
         self._emit(outputs)
 
+    # -- the outbox ----------------------------------------------------------------------
     def _emit(self, outputs: list[Output]) -> None:
         for output in outputs:
-            match output:
-                case WorldChange(disturbance_id=name, add=add):
-                    log.info(
-                        "disturbance %s at step %d: %s",
-                        name,
-                        self.robot.step,
-                        " ".join(map(str, sorted(add))),
-                    )
-                    self._update(
-                        StateUpdate(
-                            stamp_ns=self.stamp_ns,
-                            add=to_wire(add),
-                            cause=DeltaCause.UPDATE,
-                            source=f"disturbance {name}",
-                        )
-                    )
-                case SkillUpdate():
-                    if output.add or output.remove:
-                        self._update(
-                            StateUpdate(
-                                stamp_ns=self.stamp_ns,
-                                add=to_wire(output.add),
-                                remove=to_wire(output.remove),
-                                cause=DeltaCause.SKILL,
-                                skill_id=output.skill_id,
-                                source="skills",
-                            )
-                        )
-                    self.bus.publish(
-                        SIM_SKILL_EVENTS,
-                        SkillEvent(
-                            stamp_ns=self.stamp_ns,
-                            skill_id=output.skill_id,
-                            status=output.status,
-                            step=self.robot.step,
-                            reason=output.reason,
-                            action=output.action,
-                            args=output.args,
-                        ),
-                    )
+            self.outbox.append(self._outgoing(output))
+        self._pump()
 
-    def _update(self, update: StateUpdate) -> None:
-        try:  # the robot's effects must reach the kb, also across a kb restart
-            delta = self.bus.request_until_served(KB_UPDATE, update, timeout_s=5.0, patience_s=60.0)
-        except RequestError as error:
-            log.error("kb refused %s: %s", update.source, error.reply.detail)
-            return
+    def _outgoing(self, output: Output) -> _Outgoing:
+        match output:
+            case WorldChange(disturbance_id=name, add=add):
+                log.info(
+                    "disturbance %s at step %d: %s",
+                    name,
+                    self.robot.step,
+                    " ".join(map(str, sorted(add))),
+                )
+                if self.journal is not None:
+                    self.journal.append(DisturbanceFired(disturbance_id=name, step=self.robot.step))
+                update = StateUpdate(
+                    stamp_ns=self.stamp_ns,
+                    add=to_wire(add),
+                    cause=DeltaCause.UPDATE,
+                    source=f"disturbance {name}",
+                )
+                return _Outgoing(output, update)
+            case SkillUpdate():
+                if output.status is SkillStatus.STARTED:
+                    return _Outgoing(output, None)
+                deadline_ns = self.deadlines.pop(output.skill_id, 0)
+                if not (output.add or output.remove):
+                    return _Outgoing(output, None)
+                update = StateUpdate(
+                    stamp_ns=self.stamp_ns,
+                    add=to_wire(output.add),
+                    remove=to_wire(output.remove),
+                    cause=DeltaCause.SKILL,
+                    skill_id=output.skill_id,
+                    source="skills",
+                )
+                patience_ends_ns = deadline_ns or self.stamp_ns + self.effects_patience_ns
+                return _Outgoing(output, update, patience_ends_ns)
+
+    def _pump(self) -> None:
+        """Send the head's update, or publish heads whose update is done, in order."""
+        while self.outbox and self.sending is None:
+            head = self.outbox[0]
+            if head.update is not None:
+                self._send(head.update)
+                return
+            self.outbox.popleft()
+            if isinstance(head.output, SkillUpdate):
+                self._publish_event(head.output)
+
+    def _send(self, update: StateUpdate) -> None:
+        # Retried until the kb answers: a skill's effects are given up on only at its
+        # deadline, in sim time (see `_check_effects_deadline`).
+        self.sending = request_in_background(
+            self.bus,
+            KB_UPDATE,
+            update,
+            on_reply=self._on_update_reply,
+            on_error=self._on_update_error,
+            timeout_s=KB_UPDATE_TIMEOUT_S,
+            patience_s=float("inf"),
+        )
+
+    def _on_update_reply(self, delta: WorldDelta) -> None:
+        self.sending = None
+        self.outbox[0].update = None
         if self.world.apply(delta):
             self.robot.world_changed(self.world.state)
+        self._pump()
+
+    def _on_update_error(self, error: RequestError) -> None:
+        self.sending = None
+        head = self.outbox[0]
+        assert head.update is not None
+        log.error("kb refused %s: %s", head.update.source, error.reply.detail)
+        head.update = None
+        if isinstance(head.output, SkillUpdate):
+            head.output = _failed(head.output, f"the kb refused its effects: {error.reply.detail}")
+        else:
+            self.outbox.popleft()  # a disturbance the kb will not take did not happen
+        self._pump()
+
+    def _check_effects_deadline(self) -> None:
+        if self.sending is None or not self.outbox:
+            return
+        head = self.outbox[0]
+        if not isinstance(head.output, SkillUpdate) or self.stamp_ns <= head.deadline_ns:
+            return
+        self.sending.abandon()
+        self.sending, head.update = None, None
+        seconds = head.deadline_ns / 1e9
+        log.error(
+            "skill %s: the kb did not take its effects by %g s", head.output.skill_id, seconds
+        )
+        head.output = _failed(
+            head.output,
+            f"the kb did not confirm its effects by the skill's deadline ({seconds:g} s of sim time)",
+        )
+        self._pump()
+
+    def _publish_event(self, output: SkillUpdate) -> None:
+        self.bus.publish(
+            SIM_SKILL_EVENTS,
+            SkillEvent(
+                stamp_ns=self.stamp_ns,
+                skill_id=output.skill_id,
+                status=output.status,
+                step=self.robot.step,
+                reason=output.reason,
+                action=output.action,
+                args=output.args,
+            ),
+        )
+
+
+def _failed(output: SkillUpdate, why: str) -> SkillUpdate:
+    what = f"({' '.join((output.action, *output.args))})"
+    return SkillUpdate(
+        output.skill_id, output.action, output.args, SkillStatus.FAILED, reason=f"{what}: {why}"
+    )
 
 
 def run_clock(server: SkillServer, stop: threading.Event, dt_s: float) -> None:

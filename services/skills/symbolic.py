@@ -131,6 +131,13 @@ class SymbolicRobot:
     def world_changed(self, state: State) -> None:
         self.state = state
 
+    def resume(self, step: int, calls: dict[str, int]) -> None:
+        """Take up a predecessor's clock and call counts (from its journal); its running
+        skill is not taken up."""
+        self.step = max(self.step, step)
+        for action, count in calls.items():
+            self.calls[action] = self.calls.get(action, 0) + count
+
     # -- time ----------------------------------------------------------------------------
     def started(self) -> list[Output]:
         """Outputs of a call just accepted (its STARTED event and triggered disturbances)."""
