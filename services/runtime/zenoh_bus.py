@@ -112,8 +112,10 @@ class ZenohBus(Bus):
     def request_raw(self, key: str, payload: bytes, timeout_s: float) -> tuple[bool, bytes] | None:
         replies = self.session.get(key, payload=payload, timeout=timeout_s)
         for reply in replies:
-            if reply.err is not None and reply.err.encoding == zenoh.Encoding.ZENOH_STRING:
-                continue  # Zenoh's own "Timeout" (ours are bytes): no server answered
+            if reply.err is not None and not reply.err.payload.to_bytes().startswith(b"{"):
+                # Zenoh's own "Timeout" (from this session or the router): no server
+                # answered. A refplan server's error reply is a JSON ErrorReply object.
+                continue
             if reply.ok is not None:
                 return True, reply.ok.payload.to_bytes()
             if reply.err is not None:

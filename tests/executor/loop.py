@@ -11,6 +11,7 @@ from schemas.execution import ExecutionChange
 from schemas.goals import Goal
 from schemas.plans import PlanReply
 from schemas.skills import SkillCall, SkillEvent
+from services.executor.deadlines import SkillBudgets
 from services.executor.execution import (
     CallSkill,
     CancelSkill,
@@ -37,13 +38,19 @@ class Loop:
     problem: Problem = FETCH
     disturbances: tuple[Disturbance, ...] = ()
     failures: dict[str, set[int]] = field(default_factory=dict)
+    durations: dict[str, int] = field(default_factory=lambda: {"*": 3})  # steps per skill
+    budgets: SkillBudgets = field(default_factory=SkillBudgets)
+    dt_ns: int = 50_000_000  # sim time per robot step, fed to the executor as its clock
+    skill_prefix: str = ""
+    skill_count: int = 0
     events: list[ExecutionChange] = field(default_factory=list)
     calls: list[SkillCall] = field(default_factory=list)
+    cancels: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.kb = KnowledgeBase(self.problem.domain, self.problem)
         self.planner = Planner(self.problem)
-        self.robot = SymbolicRobot(self.problem, {"*": 3}, self.failures)
+        self.robot = SymbolicRobot(self.problem, self.durations, self.failures)
         for disturbance in self.disturbances:
             self.robot.disturb(disturbance)
         self.execution = Execution(
@@ -52,6 +59,10 @@ class Loop:
             problem=self.problem,
             state=self.kb.state,
             revision=0,
+            budgets=self.budgets,
+            skill_prefix=self.skill_prefix,
+            skill_count=self.skill_count,
+            now_ns=0,
         )
 
     def run(self, max_steps: int = 500) -> list[ExecutionChange]:
@@ -59,8 +70,23 @@ class Loop:
         for _ in range(max_steps):
             if self.execution.phase is Phase.DONE:
                 break
-            self._outputs(self.robot.advance())
+            self.tick()
         return self.events
+
+    def tick(self) -> None:
+        """One robot step, then its clock to the executor (as the skill server does)."""
+        outputs = self.robot.advance()
+        self._do(self.execution.on_clock(self.robot.step * self.dt_ns))
+        self._outputs(outputs)
+
+    def restart_robot(self) -> None:
+        """The robot process dies and a new one comes up, knowing no running skill."""
+        self._do(self.execution.on_robot(False))
+        fresh = SymbolicRobot(self.problem, self.durations, self.failures)
+        fresh.resume(self.robot.step, self.robot.calls)
+        fresh.world_changed(self.kb.state)
+        self.robot = fresh
+        self._do(self.execution.on_robot(True))
 
     def _do(self, commands: list[Command]) -> None:
         queue = list(commands)
@@ -79,7 +105,10 @@ class Loop:
                     )
                     queue.extend(self.execution.on_plan(reply))
                 case CancelSkill(skill_id=skill_id):
-                    self._outputs([self.robot.cancel(skill_id)])
+                    self.cancels.append(skill_id)
+                    running = self.robot.running
+                    if running is not None and running.call.skill_id == skill_id:
+                        self._outputs([self.robot.cancel(skill_id)])
                 case CallSkill(skill_id=skill_id, step=step):
                     call = SkillCall(skill_id=skill_id, action=step.action, args=step.args)
                     self.calls.append(call)
