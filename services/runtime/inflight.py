@@ -22,7 +22,7 @@ import logging
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TypeVar
 
 from schemas.base import Topic
 from schemas.errors import ErrorCode, ErrorReply
@@ -31,6 +31,9 @@ from services.runtime.bus import RETRY_PERIOD_S, Bus, RequestError
 log = logging.getLogger("refplan.inflight")
 
 TRANSIENT = frozenset({ErrorCode.UNAVAILABLE, ErrorCode.TIMEOUT})
+
+M = TypeVar("M")  # the request type of the topic
+R = TypeVar("R")  # its success reply type
 
 
 class Inflight:
@@ -55,10 +58,10 @@ class Inflight:
 
 def request_in_background(
     bus: Bus,
-    topic: Topic,
-    request: Any,
+    topic: Topic[M, R],
+    request: M,
     *fill: str,
-    on_reply: Callable[[Any], None],
+    on_reply: Callable[[R], None],
     on_error: Callable[[RequestError], None],
     timeout_s: float = 5.0,
     patience_s: float = 0.0,
@@ -93,13 +96,13 @@ def request_in_background(
 
 def _ask(
     bus: Bus,
-    topic: Topic,
-    request: Any,
+    topic: Topic[M, R],
+    request: M,
     fill: tuple[str, ...],
     inflight: Inflight,
     timeout_s: float,
     patience_s: float,
-) -> Any:
+) -> R:
     give_up = time.monotonic() + patience_s
     while True:
         inflight.attempts += 1

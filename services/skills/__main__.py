@@ -6,11 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from schemas.disturb import Disturbance
 from services.pddl import PddlError, load_domain, load_problem
 from services.runtime.config import ConfigError
 from services.runtime.lifecycle import ServiceContext, run_service
-from services.skills.journal import RobotJournal
+from services.skills.journal import RobotJournal, resume_robot
 from services.skills.script import load_script
 from services.skills.service import DEFAULT_EFFECTS_PATIENCE_S, SkillServer, run_clock
 from services.skills.symbolic import SkillRefused, SymbolicRobot
@@ -110,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         journal = RobotJournal(args.run_dir / "skills") if args.run_dir else None
         if journal is not None:
             ctx.at_close(journal.close)
-            resume(robot, journal, script)
+            resume_robot(robot, journal.load())
         server = SkillServer(
             ctx.bus,
             robot,
@@ -125,17 +124,6 @@ def main(argv: list[str] | None = None) -> int:
         run_clock(server, ctx.stop, args.step_period_s or args.dt_s)
 
     return run_service("skills", serve)
-
-
-def resume(robot: SymbolicRobot, journal: RobotJournal, script: tuple[Disturbance, ...]) -> None:
-    """Take up what a predecessor journalled: its clock, its calls, the disturbances it
-    armed; whatever it fired stays consumed."""
-    memory = journal.load()
-    robot.resume(memory.step, memory.calls)
-    robot.pending = [d for d in robot.pending if d.disturbance_id not in memory.fired]
-    for disturbance in memory.armed:
-        if disturbance.disturbance_id not in memory.fired:
-            robot.disturb(disturbance)
 
 
 if __name__ == "__main__":

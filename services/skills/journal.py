@@ -24,6 +24,7 @@ from pathlib import Path
 import msgspec
 
 from schemas.disturb import Disturbance
+from services.skills.symbolic import SymbolicRobot
 
 log = logging.getLogger("refplan.skills.journal")
 
@@ -122,3 +123,13 @@ def _drop_torn_tail(path: Path) -> None:
         log.warning("%s: dropping %d bytes of a torn last line", path, len(data) - keep)
         with path.open("r+b") as file:
             file.truncate(keep)
+
+
+def resume_robot(robot: SymbolicRobot, memory: RobotMemory) -> None:
+    """Take up what a predecessor journalled: its clock, its call counts, the
+    disturbances it armed; whatever it fired stays consumed (the script's included)."""
+    robot.resume(memory.step, memory.calls)
+    robot.pending = [d for d in robot.pending if d.disturbance_id not in memory.fired]
+    for disturbance in memory.armed:
+        if disturbance.disturbance_id not in memory.fired:
+            robot.disturb(disturbance)
