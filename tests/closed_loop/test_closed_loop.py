@@ -120,6 +120,14 @@ def test_a_killed_service_is_restarted_and_the_goal_still_reached(
             )
             end = wait_for(lambda: watcher.ended("fetch"), 90, "the goal to end")
             assert isinstance(end, GoalReached), watcher.kinds("fetch")
+            # Skill ids are never reused, and steps are numbered on across the restart.
+            starts = [e for e in watcher.of("fetch") if isinstance(e, StepStarted)]
+            ids = [e.skill_id for e in starts]
+            assert len(ids) == len(set(ids)), ids
+            numbers = [e.number for e in starts]
+            assert numbers == sorted(set(numbers)) and numbers[0] == 1, numbers
+            if victim == "executor":
+                assert any(i.startswith("fetch~1/") for i in ids), ids
     finally:
         up.process.send_signal(signal.SIGTERM)
         up.process.wait(15)

@@ -14,7 +14,7 @@ import pytest
 
 from schemas.clock import CLOCK, Clock
 from schemas.execution import GoalReached, StepFailed, StepFailure, StepStarted, StepSucceeded
-from schemas.goals import Goal
+from schemas.goals import PddlGoal
 from schemas.rpc import Exchange
 from services.recorder.recovery import RecordingScan
 from services.runtime.bus import Bus
@@ -26,7 +26,7 @@ from tests.support.waiting import wait_for
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
-CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+CUP_ON_TABLE = PddlGoal(pddl="(= (position cup1) dining-table)")
 NS_PER_S = 1_000_000_000
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from schemas.execution import EXECUTOR_GOAL, CancelGoal, GoalCancelled, PlanStarted
-from schemas.goals import Goal
+from schemas.goals import PddlGoal
 from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
 from services.planner.planning import Planner
 from services.runtime.zenoh_bus import ZenohBus
@@ -27,7 +27,7 @@ from tests.support.waiting import wait_for
 pytestmark = pytest.mark.integration
 
 HOUSEHOLD = REPO / "domains" / "household"
-CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+CUP_ON_TABLE = PddlGoal(pddl="(= (position cup1) dining-table)")
 
 
 def spawn(module: str, env: dict[str, str], *args: str) -> subprocess.Popen[bytes]:

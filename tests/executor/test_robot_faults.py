@@ -17,13 +17,13 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
-from schemas.goals import Goal
+from schemas.goals import PddlGoal
 from schemas.plans import PlanOutcome
 from services.executor.deadlines import BudgetError, SkillBudgets
 from services.executor.execution import CallSkill, CancelSkill
 from tests.executor.loop import Loop
 
-CUP_ON_TABLE = Goal(pddl="(= (position cup1) dining-table)")
+CUP_ON_TABLE = PddlGoal(pddl="(= (position cup1) dining-table)")
 MOVE_CUP_ON_GRASP = Disturbance(
     disturbance_id="d",
     change=MoveObject(object="cup1", to="shelf-right"),
