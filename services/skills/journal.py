@@ -1,12 +1,12 @@
 """The robot's memory in the run's folder, so a restarted robot resumes the run.
 
-`<run dir>/skills/journal.jsonl` holds one record per line, appended and flushed to disk
-before what it records is published:
+`<run dir>/skills/journal.jsonl` holds one record per line, appended and flushed to disk:
 - `ClockLease(step)`: the clock may run up to `step`; a restarted robot starts there, so
   sim time never goes backwards in the recording (it jumps ahead by less than one lease);
 - `DisturbanceArmed`: a disturbance received on `sim/disturb` (the script's own are read
   again from the script);
-- `DisturbanceFired(disturbance_id)`: consumed; never fired again;
+- `DisturbanceFired(disturbance_id)`: the kb took its change; never fired again (one
+  fired just before a crash may fire twice, never not at all);
 - `SkillCalled(action)`: a call accepted, so the N-th call of an action stays the N-th
   (injected failures are numbered so).
 The running skill is not resumed: a restarted robot knows no skill of its predecessor

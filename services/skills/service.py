@@ -171,8 +171,6 @@ class SkillServer:
                     self.robot.step,
                     " ".join(map(str, sorted(add))),
                 )
-                if self.journal is not None:
-                    self.journal.append(DisturbanceFired(disturbance_id=name, step=self.robot.step))
                 update = StateUpdate(
                     stamp_ns=self.stamp_ns,
                     add=to_wire(add),
@@ -223,7 +221,15 @@ class SkillServer:
 
     def _on_update_reply(self, delta: WorldDelta) -> None:
         self.sending = None
-        self.outbox[0].update = None
+        head = self.outbox[0]
+        head.update = None
+        if isinstance(head.output, WorldChange) and self.journal is not None:
+            # Consumed once the kb has it: a crash before this fires it again (a move to
+            # the same place changes nothing), never loses it.
+            fired = DisturbanceFired(
+                disturbance_id=head.output.disturbance_id, step=self.robot.step
+            )
+            self.journal.append(fired)
         if self.world.apply(delta):
             self.robot.world_changed(self.world.state)
         self._pump()

@@ -69,6 +69,7 @@ def test_a_robot_killed_mid_grasp_fails_the_step_resumes_its_clock_and_the_goal_
     tmp_path: Path,
 ) -> None:
     up = start(tmp_path, MOVE_CUP_ON_GRASP, step_period_s=0.02)
+    skills_pid = up.services()["skills"]["pid"]  # asked first: `status` takes a while
     try:
         with client_bus(f"tcp/127.0.0.1:{up.port}") as bus:
             watcher = GoalWatcher(bus)
@@ -81,7 +82,7 @@ def test_a_robot_killed_mid_grasp_fails_the_step_resumes_its_clock_and_the_goal_
                 30,
                 "the grasp to start",
             )
-            os.kill(up.services()["skills"]["pid"], signal.SIGKILL)
+            os.kill(skills_pid, signal.SIGKILL)  # the grasp takes 0.4 s: killed mid-grasp
             end = wait_for(lambda: watcher.ended("fetch"), 60, "the goal to end")
             assert isinstance(end, GoalReached), watcher.kinds("fetch")
             assert up.services()["skills"]["restarts"] == 1
