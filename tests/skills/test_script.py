@@ -46,14 +46,14 @@ def test_the_shipped_script_loads_as_the_papers_disturbance() -> None:
 @pytest.mark.parametrize(
     ("when", "key", "value"),
     [
-        ('whne = { type = "OnSkill", action = "grasp" }', "`whne`", "'whne': {'type': 'OnSki"),
+        ('whne = { type = "OnSkill", action = "grasp" }', "`whne`", "(value: {'type': 'OnSkill'"),
         (
             'when = { type = "OnSkill", action = "grasp", status = "strated" }',
             "when.status",
             "'strated'",
         ),
         ('when = { type = "OnSkil", action = "grasp" }', "$.disturbances[0].when", "'OnSkil'"),
-        ('when = { type = "OnSkill", action = "grasp", arg = ["cup1"] }', "`arg`", "'arg'"),
+        ('when = { type = "OnSkill", action = "grasp", arg = ["cup1"] }', "when.arg", "['cup1']"),
         ('when = { type = "AtStep", step = "soon" }', "when.step", "'soon'"),
     ],
 )
