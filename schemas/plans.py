@@ -12,9 +12,15 @@ from schemas.world import Fact
 
 
 class PlanOutcome(enum.Enum):
+    """What planning a goal came to: the one outcome type of the planner, the library
+    runner (`services.pddl.fast_downward`) and the wire."""
+
     SOLVED = "solved"
     GOAL_HOLDS = "goal_holds"  # nothing to do: the goal is already true
-    UNSOLVABLE = "unsolvable"
+    UNSOLVABLE = "unsolvable"  # proved: no plan exists
+    # No plan found, but not proved unsolvable: an incomplete search gave up, or no plan
+    # exists within the search's cost bound (Fast Downward's exit codes 12 and 13).
+    SEARCH_INCOMPLETE = "search_incomplete"
     TIMEOUT = "timeout"
     OUT_OF_MEMORY = "out_of_memory"
     INVALID_GOAL = "invalid_goal"

@@ -54,9 +54,11 @@ Ground semantics (``services.pddl.semantics``)
 Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
     ``compile_task(domain, problem, goal=None, extra_facts=(), extra_predicates=())
     -> CompiledTask`` (``domain_text``, ``problem_text``, ``decode(line) -> PlanStep``);
-    ``run_fast_downward(task, search=DEFAULT_SEARCH, time_limit_s=60.0) -> PlanResult``
-    (``outcome: PlanOutcome``, ``steps: tuple[PlanStep(action, args), ...]``, ``cost``,
-    ``exit_code``, ``output_tail``).
+    ``run_fast_downward(task, search=DEFAULT_SEARCH, time_limit_s=60.0,
+    memory_limit_mb=4096) -> PlanResult`` (``outcome: PlanOutcome``, the wire's
+    ``schemas.plans.PlanOutcome``; ``steps: tuple[PlanStep(action, args), ...]``,
+    ``cost``, ``exit_code``, ``output_tail``, ``reason``); ``FastDownward().run(...)``
+    the same with ``stop()`` for a service that must end its searches when it stops.
 """
 
 from services.pddl.compile import CompiledTask, PlanStep, compile_task

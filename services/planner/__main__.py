@@ -8,8 +8,13 @@ import sys
 from pathlib import Path
 
 from services.pddl import PddlError, load_domain, load_problem
-from services.pddl.fast_downward import DEFAULT_SEARCH
-from services.planner.planning import DEFAULT_TIME_LIMIT_S, Planner, PlannerConfig
+from services.pddl.fast_downward import DEFAULT_MEMORY_LIMIT_MB, DEFAULT_SEARCH
+from services.planner.planning import (
+    DEFAULT_MAX_TIME_LIMIT_S,
+    DEFAULT_TIME_LIMIT_S,
+    Planner,
+    PlannerConfig,
+)
 from services.planner.service import PlannerService
 from services.runtime.lifecycle import ServiceContext, run_service
 
@@ -35,7 +40,19 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         "--time-limit-s",
         type=float,
         default=DEFAULT_TIME_LIMIT_S,
-        help="per plan (default: %(default)s)",
+        help="CPU seconds per plan when a request asks for none (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--max-time-limit-s",
+        type=float,
+        default=DEFAULT_MAX_TIME_LIMIT_S,
+        help="the most CPU seconds a request may ask for (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--memory-limit-mb",
+        type=int,
+        default=DEFAULT_MEMORY_LIMIT_MB,
+        help="address space of each Fast Downward process, MiB (default: %(default)s)",
     )
     parser.add_argument(
         "--cache-size",
@@ -53,16 +70,24 @@ def main(argv: list[str] | None = None) -> int:
     except PddlError as error:
         print(f"planner: error: {error}", file=sys.stderr)
         return 2
-    config = PlannerConfig(
-        search=tuple(shlex.split(args.search)),
-        time_limit_s=args.time_limit_s,
-        cache_size=args.cache_size,
-    )
+    try:
+        config = PlannerConfig(
+            search=tuple(shlex.split(args.search)),
+            time_limit_s=args.time_limit_s,
+            max_time_limit_s=args.max_time_limit_s,
+            memory_limit_mb=args.memory_limit_mb,
+            cache_size=args.cache_size,
+        )
+    except (PddlError, ValueError) as error:
+        print(f"planner: error: {error}", file=sys.stderr)
+        return 2
+    planner = Planner(problem, config)
 
     def serve(ctx: ServiceContext) -> None:
-        PlannerService(ctx.bus, Planner(problem, config)).start()
+        PlannerService(ctx.bus, planner).start()
         ctx.ready()
         ctx.stop.wait()
+        planner.stop()  # the running search, before the bus waits for its handler
 
     return run_service("planner", serve)
 

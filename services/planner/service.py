@@ -1,4 +1,18 @@
-"""The planner service: plans requests against the kb's states, by revision."""
+"""The planner service: plans requests against the kb's states, by revision.
+
+Plans are made one at a time, on the bus's dispatcher, and that is deliberate:
+- the planner is a decision service, a function of its inputs in order; a kb state that
+  arrives while Fast Downward runs is kept after the plan, and cannot change it (a
+  request names the revision it plans from);
+- health is the liveliness token, held by the Zenoh session, not by the dispatcher: the
+  planner stays ready while it plans;
+- a search takes a whole core and up to the memory cap; searches side by side would
+  take those from the other services of a small machine (two cores here), and a queue
+  of them makes every answer later than one at a time does;
+- a request that waits behind a running plan is answered after it, within a bound: the
+  running plan ends at its wall deadline at the latest (`services.pddl.fast_downward`).
+Stopping the service stops the running search (`Planner.stop`) before the bus closes.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +23,7 @@ from schemas.errors import ErrorCode
 from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
 from services.pddl import State
-from services.planner.planning import Planner
+from services.planner.planning import InvalidLimit, Planner, requested_time_limit
 from services.runtime.bus import Bus, RequestError, ServiceError
 from services.world.facts import state_of
 
@@ -63,8 +77,12 @@ class PlannerService:
             raise ServiceError(
                 ErrorCode.INVALID, f"this planner serves domain {domain!r}, not {request.domain!r}"
             )
+        try:
+            limit = requested_time_limit(request.time_limit_s, self.planner.config)
+        except InvalidLimit as error:
+            raise ServiceError(ErrorCode.INVALID, str(error)) from None
         state = self.state_at(request.revision)
-        planned, cached = self.planner.plan(state, request.goal, request.time_limit_s)
+        planned, cached = self.planner.plan(state, request.goal, limit)
         plan_id = f"{request.goal_id or 'plan'}@{request.revision}"
         log.info(
             "%s at revision %d: %s, %d steps%s",

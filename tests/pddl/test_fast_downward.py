@@ -83,13 +83,43 @@ def test_goal_is_checked_before_planning(domains):
     ("code", "outcome"),
     [
         (0, PlanOutcome.SOLVED),
-        (12, PlanOutcome.UNSOLVABLE),
+        (1, PlanOutcome.SOLVED),
+        (10, PlanOutcome.UNSOLVABLE),
+        (11, PlanOutcome.UNSOLVABLE),
+        (12, PlanOutcome.SEARCH_INCOMPLETE),
+        (13, PlanOutcome.SEARCH_INCOMPLETE),
+        (20, PlanOutcome.OUT_OF_MEMORY),
         (22, PlanOutcome.OUT_OF_MEMORY),
         (23, PlanOutcome.TIMEOUT),
-        (31, PlanOutcome.INVALID_INPUT),
+        (31, PlanOutcome.ERROR),
         (35, PlanOutcome.ERROR),
         (-9, PlanOutcome.ERROR),
     ],
 )
 def test_exit_codes(code, outcome):
     assert outcome_of(code) is outcome
+
+
+def test_the_library_outcome_is_the_wire_outcome():
+    from schemas import plans
+
+    assert PlanOutcome is plans.PlanOutcome
+
+
+@pytest.mark.parametrize(
+    ("search", "code", "reason"),
+    [
+        # Enforced hill climbing is incomplete: stuck, it has proved nothing.
+        ("ehc(goalcount())", 12, "incomplete and found no plan"),
+        # The goal needs 3 steps; a bound of 2 excludes every plan, not every world.
+        ("astar(blind(), bound=2)", 13, "cost bound"),
+    ],
+)
+def test_a_search_that_proved_nothing_is_not_unsolvable(domains, search, code, reason):
+    problem = load_problem(DATA / "fetch-problem.pddl", domains["fetch"])
+    goal = None
+    if code == 12:  # unreachable, but not by delete relaxation
+        goal = Equals(FluentTerm("position", ("cup01",)), "omnirob")
+    result = run_fast_downward(compile_task(domains["fetch"], problem, goal), ("--search", search))
+    assert (result.outcome, result.exit_code) == (PlanOutcome.SEARCH_INCOMPLETE, code)
+    assert reason in result.reason and "not proved unsolvable" in result.reason

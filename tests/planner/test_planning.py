@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from schemas.goals import ActionGoal, ArgumentChoice, Goal, PddlGoal
 from schemas.plans import PlanOutcome
 from schemas.world import Fact
-from services.planner.planning import Planner, PlannerConfig
+from services.pddl.fast_downward import LimitError
+from services.planner.planning import (
+    InvalidLimit,
+    Planner,
+    PlannerConfig,
+    requested_time_limit,
+)
 from tests.executor.loop import FETCH
 
 pytestmark = pytest.mark.integration
@@ -88,3 +96,51 @@ def test_an_action_goal_leaves_the_binding_to_the_planner() -> None:
     # The right shelf is in the same room: cheaper than carrying the cup to the kitchen.
     assert planned.steps[-1].args == ("omnirob", "cup1", "shelf-right")
     assert len(planned.steps) == 4
+
+
+@pytest.mark.parametrize("requested_s", [1e300, -1.0, math.nan, math.inf, 301.0])
+def test_requested_time_limits_are_bounded(requested_s: float) -> None:
+    planner = Planner(FETCH)
+    with pytest.raises(InvalidLimit) as refused:
+        planner.plan(FETCH.init, CUP_ON_TABLE, requested_s)
+    assert f"time_limit_s={requested_s!r} is out of range" in str(refused.value)
+    assert "give 0 (the planner's default, 30 s) or seconds in (0, 300]" in str(refused.value)
+    assert planner.planner_calls == 0
+
+
+def test_zero_asks_for_the_default_and_a_limit_in_range_is_kept() -> None:
+    config = PlannerConfig(time_limit_s=20.0, max_time_limit_s=60.0)
+    assert requested_time_limit(0.0, config) == 20.0
+    assert requested_time_limit(0.5, config) == 0.5
+    assert requested_time_limit(60.0, config) == 60.0
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"time_limit_s": 100.0, "max_time_limit_s": 50.0}, "above the most a request"),
+        ({"max_time_limit_s": math.nan}, "time limit nan s is out of range"),
+        ({"memory_limit_mb": 10}, "memory limit 10 MiB is out of range"),
+    ],
+)
+def test_the_planner_config_is_checked(fields: dict[str, float], message: str) -> None:
+    with pytest.raises(LimitError, match=message):
+        PlannerConfig(**fields)  # type: ignore[arg-type]
+
+
+def test_only_outcomes_decided_by_the_request_are_cached() -> None:
+    planner = Planner(FETCH)
+    planner.stop()  # every Fast Downward run now ends in ERROR
+    first, _ = planner.plan(FETCH.init, CUP_ON_TABLE)
+    again, cached = planner.plan(FETCH.init, CUP_ON_TABLE)
+    assert first.outcome is again.outcome is PlanOutcome.ERROR and "stopped" in first.reason
+    assert not cached and planner.planner_calls == 2
+
+
+def test_an_incomplete_search_is_not_reported_unsolvable() -> None:
+    """Hill climbing gives up on a goal it cannot reach: the planner says so."""
+    planner = Planner(FETCH, PlannerConfig(search=("--search", "ehc(goalcount())")))
+    unreachable = PddlGoal(pddl="(and (arm-empty omnirob) (= (position cup1) omnirob))")
+    planned, _ = planner.plan(FETCH.init, unreachable)
+    assert planned.outcome is PlanOutcome.SEARCH_INCOMPLETE
+    assert "not proved unsolvable" in planned.reason
