@@ -26,6 +26,7 @@ from pathlib import Path
 
 from services.bench.errors import BenchError
 from services.bench.fd_explore_child import EXIT_OVER_MEMORY
+from services.bench.heartbeat import Progress, run_child
 
 DEFAULT_TIME_CAP_S = 120.0
 DEFAULT_MEMORY_CAP_MB = 8192
@@ -56,18 +57,19 @@ def explore_in_child(
     problem: Path,
     time_cap_s: float = DEFAULT_TIME_CAP_S,
     memory_cap_mb: int = DEFAULT_MEMORY_CAP_MB,
+    progress: Progress = lambda _line: None,
+    what: str = "Fast Downward grounding",
 ) -> FdExploreResult:
     """Explore the FD-ready task ``domain``/``problem`` in a capped child process;
-    ``time_cap_s`` is in CPU seconds (see the module docstring)."""
+    ``time_cap_s`` is in CPU seconds (see the module docstring). While it runs,
+    ``progress`` hears ``"<what>: <n> s elapsed"`` every few seconds."""
     command = [
         sys.executable, "-m", "services.bench.fd_explore_child",
         str(domain), str(problem),
         "--memory-cap-mb", str(memory_cap_mb), "--cpu-cap-s", str(time_cap_s),
     ]  # fmt: skip
     try:
-        done = subprocess.run(
-            command, capture_output=True, text=True, timeout=WALL_FACTOR * time_cap_s
-        )
+        done = run_child(command, what, progress, timeout_s=WALL_FACTOR * time_cap_s)
     except subprocess.TimeoutExpired:
         return FdExploreResult(FdExploreStatus.OVER_CAP, cap="wall")
     if done.returncode == EXIT_OVER_MEMORY:

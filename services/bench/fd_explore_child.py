@@ -72,7 +72,12 @@ def _report_memory_cap() -> None:
 
 def explore(domain_path: str, problem_path: str) -> dict[str, float | int]:
     """Parse, normalize and explore the task; the timed figures of the module docstring."""
-    from fast_downward.translate import instantiate, normalize, options, pddl_parser
+    from fast_downward.translate import (  # type: ignore[import-untyped]
+        instantiate,
+        normalize,
+        options,
+        pddl_parser,
+    )
 
     options.set_options([domain_path, problem_path])
     started = time.perf_counter()

@@ -19,10 +19,9 @@ seconds (``fd_explore_cap`` says ``time``, ``wall`` or ``memory`` when a cap sto
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from services.bench.errors import BenchError
@@ -33,6 +32,7 @@ from services.bench.fd_baseline import (
     explore_in_child,
 )
 from services.bench.goals_child import HOUSEHOLD
+from services.bench.heartbeat import Progress, run_child
 from services.bench.stats import percentile
 from services.pddl import Atom, compile_task, load_domain, parse_problem
 from services.scenarios import household
@@ -56,21 +56,22 @@ FIELDS = (
 FD_GOAL = Atom("arm-empty", (household.ROBOT,))
 DEFAULT_WALKS = 50
 
-Progress = Callable[[str], None]
 
-
-def measure_menus(objects: int, seed: int, walks: int) -> dict[str, object]:
+def measure_menus(
+    objects: int, seed: int, walks: int, progress: Progress = lambda _line: None
+) -> dict[str, object]:
     """Run the goals child for one size; its figures with refinement percentiles."""
     command = [
         sys.executable, "-m", "services.bench.goals_child",
         "--objects", str(objects), "--seed", str(seed), "--walks", str(walks),
     ]  # fmt: skip
-    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    done = run_child(command, f"{objects} objects: goal menus", progress)
     if done.returncode != 0:
         tail = " | ".join(done.stderr.strip().splitlines()[-5:])
         raise BenchError(f"goal-menu measurement of {objects} objects failed: {tail}")
-    figures = json.loads(done.stdout)
+    figures: dict[str, object] = json.loads(done.stdout)
     samples = figures.pop("refine_s")
+    assert isinstance(samples, list), "the goals child prints refine_s as a list"
     figures["refine_p50_s"] = percentile(samples, 50)
     figures["refine_p95_s"] = percentile(samples, 95)
     figures["refinements"] = len(samples)
@@ -78,7 +79,11 @@ def measure_menus(objects: int, seed: int, walks: int) -> dict[str, object]:
 
 
 def explore_with_fd(
-    objects: int, seed: int, time_cap_s: float, memory_cap_mb: int
+    objects: int,
+    seed: int,
+    time_cap_s: float,
+    memory_cap_mb: int,
+    progress: Progress = lambda _line: None,
 ) -> FdExploreResult:
     """Compile the same world for Fast Downward and explore it in a capped child."""
     domain = load_domain(HOUSEHOLD / "domain.pddl")
@@ -89,7 +94,14 @@ def explore_with_fd(
         domain_path, problem_path = Path(folder, "domain.pddl"), Path(folder, "problem.pddl")
         domain_path.write_text(task.domain_text, encoding="utf-8")
         problem_path.write_text(task.problem_text, encoding="utf-8")
-        return explore_in_child(domain_path, problem_path, time_cap_s, memory_cap_mb)
+        return explore_in_child(
+            domain_path,
+            problem_path,
+            time_cap_s,
+            memory_cap_mb,
+            progress,
+            what=f"{objects} objects: Fast Downward grounding",
+        )
 
 
 def run(
@@ -104,12 +116,12 @@ def run(
     rows = []
     for objects in sizes:
         progress(f"{objects} objects: goal menus ...")
-        row = measure_menus(objects, seed, walks)
+        row = measure_menus(objects, seed, walks, progress)
         progress(
             f"{objects} objects: reachability {row['reachability_s']:.3f} s, root menu "
             f"{row['root_menu_s']:.3f} s; Fast Downward exploration ..."
         )
-        fd = explore_with_fd(objects, seed, time_cap_s, memory_cap_mb)
+        fd = explore_with_fd(objects, seed, time_cap_s, memory_cap_mb, progress)
         row["fd_explore_s"] = fd.explore_s
         row["fd_explore_cpu_s"] = fd.explore_cpu_s
         row["fd_explore_status"] = str(fd.status)

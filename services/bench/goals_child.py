@@ -30,7 +30,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from services.goals import EntryKind, GoalMenu, IndexCache, Vocabulary
+from services.goals import Entry, EntryKind, GoalMenu, IndexCache, Vocabulary
 from services.pddl import Problem, load_domain, parse_problem
 from services.pddl.reachability import relaxed_reachability
 from services.scenarios import household
@@ -48,7 +48,7 @@ def load_household(objects: int, seed: int) -> tuple[Problem, Vocabulary]:
     return problem, Vocabulary.load(HOUSEHOLD / "vocabulary.toml", domain)
 
 
-def _timed_menu(menu: GoalMenu, choice) -> float:
+def _timed_menu(menu: GoalMenu, choice: Entry) -> float:
     started = time.perf_counter()
     menu.choose(choice)
     menu.menu  # noqa: B018 - building the next menu is part of the refinement

@@ -5,13 +5,55 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
+from typing import TypeVar
 
 from services.bench import goals_bench, steps_bench
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 
+Number = TypeVar("Number", int, float)
+
 NAME = "bench"
 HELP = "Run a benchmark: goal-menu timings vs Fast Downward, or menu steps vs optimal."
+
+GOALS_DESCRIPTION = """\
+Goal-menu timings per world size, against Fast Downward's grounding.
+
+For each size N, on the generated household world of N objects (--seed), each in a
+fresh child process:
+  1. the goal menus: lifted relaxed reachability, the root menu (and the first argument
+     menu of every action), then random refinement walks (--walks), timed one by one;
+  2. the baseline: Fast Downward's translator grounds the same world, capped at
+     --fd-time-cap-s CPU seconds (and 3 times that of wall-clock time) and
+     --fd-memory-cap-mb of memory.
+
+Progress, with the elapsed time every few seconds, goes to stderr; the rows to stdout.
+Columns: objects, reachability_s, reachability_cpu_s, root_menu_s, root_menu_cpu_s,
+refine_p50_s, refine_p95_s, refinements, peak_rss_mb, fd_explore_s, fd_explore_cpu_s,
+fd_explore_status (ok or over_cap), fd_explore_cap (time, wall or memory when a cap
+stopped it), fd_ground_actions. Names ending in _s are wall-clock seconds, _cpu_s CPU
+seconds of the measuring process.
+
+example:
+  refplan bench goals --objects 10,100 --walks 20 --json
+"""
+
+STEPS_DESCRIPTION = """\
+Menu steps of a simulated user: the greedy menus as shown against the optimal menus.
+
+On generated household worlds (--objects, one per seed in --seeds), the user wants in
+turn every goal an action can reach; a step is one selection (the action, an entry,
+any or back). Reported: goals, greedy_mean_steps, optimal_mean_steps (the best menu
+tree that does not know the target), worst_ratio and worst_world, and for reference
+oracle_mean_steps (the best menus for each target alone, a lower bound) and
+worst_goal. Then, for each user-study scenario of the household domain, the greedy and
+optimal steps of its goals (a later goal starts from the state an optimal plan of the
+earlier ones reaches).
+
+example:
+  refplan bench steps --objects 10 --seeds 0,1,2
+"""
 
 
 def _sizes(text: str) -> list[int]:
@@ -28,8 +70,8 @@ def _sizes(text: str) -> list[int]:
     return numbers
 
 
-def _positive(kind: type):
-    def parse(text: str):
+def _positive(kind: Callable[[str], Number]) -> Callable[[str], Number]:
+    def parse(text: str) -> Number:
         try:
             value = kind(text)
         except ValueError:
@@ -47,7 +89,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     goals = sub.add_parser(
         "goals",
         help="goal-menu timings per world size, with Fast Downward's grounding as baseline",
-        description=goals_bench.__doc__,
+        description=GOALS_DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     goals.add_argument(
@@ -85,7 +127,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     steps = sub.add_parser(
         "steps",
         help="menu steps of a simulated user: greedy menus vs the exact optimum",
-        description=steps_bench.__doc__,
+        description=STEPS_DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     steps.add_argument(

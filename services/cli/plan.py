@@ -11,6 +11,8 @@ fit the domain or the world.
 from __future__ import annotations
 
 import argparse
+import math
+from typing import assert_never
 
 import msgspec
 
@@ -35,11 +37,11 @@ from services.cli.goal_args import (
     goal_from_args,
 )
 from services.cli.render import plan_text
+from services.pddl.fast_downward import MAX_TIME_LIMIT_S, wall_deadline_s
 
 NAME = "plan"
 HELP = "plan a goal from the kb's current state (PDDL or --action/--arg), without running it"
-PLANNER_DEFAULT_WAIT_S = 60.0  # the planner's own default limit is 30 s
-_EXIT = {PlanOutcome.SOLVED: EXIT_OK, PlanOutcome.GOAL_HOLDS: EXIT_OK}
+PLANNER_DEFAULT_LIMIT_S = 60.0  # above the planner's own default, 30 s
 
 
 EXAMPLES = """\
@@ -52,15 +54,32 @@ exit status: 0 a plan (or the goal holds already), 1 no plan or no system, 2 bad
 """
 
 
+def _time_limit(text: str) -> float:
+    """0 (the planner's default) or seconds up to the most any planner allows; the
+    planner's own maximum may be lower (it says so)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (math.isfinite(value) and 0 <= value <= MAX_TIME_LIMIT_S):
+        raise argparse.ArgumentTypeError(
+            f"expected 0 (the planner's default) or seconds in (0, {MAX_TIME_LIMIT_S:g}], "
+            f"got {text!r}"
+        )
+    return value
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = EXAMPLES
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
     add_goal_arguments(parser)
     parser.add_argument(
         "--time-limit-s",
-        type=float,
+        type=_time_limit,
         default=0.0,
-        help="the planner's time limit (default: 0, the planner's configured one)",
+        metavar="S",
+        help="CPU seconds the planner may search (default: 0, the planner's configured "
+        "limit; the planner refuses more than its maximum)",
     )
     parser.add_argument("--id", default="", help="goal id to tag the request with")
     parser.add_argument("--json", action="store_true", help="print the PlanReply as JSON")
@@ -71,7 +90,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     try:
         check_goal_arguments(args)  # before connecting: a usage error needs no system
-        with connect(args, NAME) as bus:
+        bus = connect(args, NAME)
+        with bus:
             world = request(bus, KB_QUERY, StateQuery(), "kb", args.timeout)
             domain = load_world_domain(world.domain, args.domain) if args.action else None
             goal = goal_from_args(args, domain, world.objects)
@@ -83,7 +103,9 @@ def run(args: argparse.Namespace) -> int:
                 time_limit_s=args.time_limit_s,
                 stamp_ns=world.stamp_ns,
             )
-            wait_s = (args.time_limit_s or PLANNER_DEFAULT_WAIT_S) + args.timeout
+            # The planner answers by its wall deadline for the limit at the latest.
+            limit_s = args.time_limit_s or PLANNER_DEFAULT_LIMIT_S
+            wait_s = wall_deadline_s(limit_s) + args.timeout
             reply = request(bus, PLANNER_PLAN, plan_request, "planner", wait_s)
     except GoalArgumentError as error:
         return fail(NAME, CommandError(str(error), EXIT_USAGE))
@@ -95,6 +117,23 @@ def run(args: argparse.Namespace) -> int:
         if goal.pddl:
             print(f"goal: {goal.pddl}")
         print(plan_text(reply))
-    if reply.outcome is PlanOutcome.INVALID_GOAL:
-        return EXIT_USAGE
-    return _EXIT.get(reply.outcome, EXIT_FAILED)
+    return exit_code_of(reply.outcome)
+
+
+def exit_code_of(outcome: PlanOutcome) -> int:
+    """0 for a plan (or nothing to do), 2 for a goal that does not fit, 1 for no plan."""
+    match outcome:
+        case PlanOutcome.SOLVED | PlanOutcome.GOAL_HOLDS:
+            return EXIT_OK
+        case PlanOutcome.INVALID_GOAL:
+            return EXIT_USAGE
+        case (
+            PlanOutcome.UNSOLVABLE
+            | PlanOutcome.SEARCH_INCOMPLETE
+            | PlanOutcome.TIMEOUT
+            | PlanOutcome.OUT_OF_MEMORY
+            | PlanOutcome.ERROR
+        ):
+            return EXIT_FAILED
+        case unreachable:
+            assert_never(unreachable)

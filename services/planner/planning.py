@@ -68,10 +68,20 @@ class PlannerConfig:
 
 @dataclass(frozen=True)
 class Planned:
+    """``reason`` is one line, for people; ``diagnostic`` the planner's last lines of
+    output when it failed, for the log."""
+
     outcome: PlanOutcome
     steps: tuple[PlanStep, ...] = ()
     cost: float = 0.0
     reason: str = ""
+    diagnostic: str = ""
+
+
+def last_line(output: str) -> str:
+    """The last non-blank line of ``output``, stripped."""
+    lines = [line.strip() for line in output.splitlines() if line.strip()]
+    return lines[-1] if lines else ""
 
 
 def expected_steps(
@@ -183,9 +193,10 @@ class Planner:
                 f"Fast Downward: {result.reason} (caps: {limit:g} CPU seconds, "
                 f"{self.config.memory_limit_mb} MiB)"
             )
-            if result.outcome is PlanOutcome.ERROR:
-                reason += f"\n{result.output_tail}"
-            return Planned(result.outcome, reason=reason)
+            last = last_line(result.output_tail) if result.outcome is PlanOutcome.ERROR else ""
+            if last:
+                reason += f"; its last output: {last}"
+            return Planned(result.outcome, reason=reason, diagnostic=result.output_tail)
         plan = tuple((s.action, s.args) for s in result.steps)
         return Planned(
             PlanOutcome.SOLVED, expected_steps(plan, state, problem), float(result.cost or 0)

@@ -20,7 +20,7 @@ import collections
 import logging
 
 from schemas.errors import ErrorCode
-from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
+from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanReply, PlanRequest
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
 from services.pddl import State
 from services.planner.planning import InvalidLimit, Planner, requested_time_limit
@@ -92,6 +92,8 @@ class PlannerService:
             len(planned.steps),
             " (cached)" if cached else "",
         )
+        if planned.diagnostic and planned.outcome is PlanOutcome.ERROR:
+            log.warning("Fast Downward's last output:\n%s", planned.diagnostic)
         return PlanReply(
             stamp_ns=request.stamp_ns,
             outcome=planned.outcome,

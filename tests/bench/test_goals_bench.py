@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 
 import pytest
 
-from services.bench import goals_bench
+from services.bench import goals_bench, heartbeat
 from services.cli import bench
 
 
@@ -66,3 +67,28 @@ def test_bad_arguments_are_quoted(capsys, argv, complaint):
     with pytest.raises(SystemExit):
         parser.parse_args(argv)
     assert complaint in capsys.readouterr().err
+
+
+@pytest.mark.integration
+def test_progress_says_how_long_each_child_has_run(capsys, monkeypatch):
+    """While a child measures (Fast Downward grounds for minutes on large worlds), the
+    elapsed time is printed on stderr every few seconds."""
+    monkeypatch.setattr(heartbeat, "HEARTBEAT_S", 0.05)
+    parser = argparse.ArgumentParser(prog="refplan bench")
+    bench.add_arguments(parser)
+    assert bench.run(parser.parse_args(["goals", "--objects", "2", "--walks", "1"])) == 0
+    err = capsys.readouterr().err
+    assert re.search(r"bench: 2 objects: Fast Downward grounding: \d+\.\d s elapsed", err), err
+    assert re.search(r"bench: 2 objects: goal menus: \d+\.\d s elapsed", err), err
+
+
+@pytest.mark.parametrize("benchmark", ["goals", "steps"])
+def test_help_is_plain_text(capsys, benchmark):
+    parser = argparse.ArgumentParser(prog="refplan bench")
+    bench.add_arguments(parser)
+    with pytest.raises(SystemExit):
+        parser.parse_args([benchmark, "--help"])
+    text = capsys.readouterr().out
+    assert f"refplan bench {benchmark} --" in text, "an example"
+    for markup in ("``", ":mod:", ":func:", ":data:", ":class:", "`"):
+        assert markup not in text, f"{markup!r} in the help of {benchmark}"
