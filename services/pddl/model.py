@@ -29,7 +29,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import NamedTuple
+from typing import NamedTuple, TypeVar
 
 from services.pddl.errors import PddlSemanticError
 
@@ -43,7 +43,10 @@ def is_variable(term: Term) -> bool:
     return term.startswith("?")
 
 
-def _frozen(mapping: Mapping[str, object]) -> MappingProxyType:
+_Value = TypeVar("_Value")
+
+
+def _frozen(mapping: Mapping[str, _Value]) -> MappingProxyType[str, _Value]:
     return MappingProxyType(dict(mapping))
 
 

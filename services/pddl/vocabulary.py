@@ -7,7 +7,8 @@ same faults with the same words.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import TypeAlias
 
 from services.pddl.errors import Location, PddlSemanticError
 from services.pddl.model import (
@@ -28,6 +29,9 @@ from services.pddl.model import (
 )
 
 _SHOWN_NAMES = 8
+
+_Locator: TypeAlias = Callable[[int], Location | None]
+"""The location of a formula's head (0) or of its argument ``i`` (``i``), if known."""
 
 
 def known(names: Iterable[str]) -> str:
@@ -120,7 +124,15 @@ class Vocabulary:
             )
             raise PddlSemanticError(message, location)
 
-    def _check_args(self, name, params: Sequence[Parameter], args, variables, where, at) -> None:
+    def _check_args(
+        self,
+        name: str,
+        params: Sequence[Parameter],
+        args: Sequence[Term],
+        variables: Mapping[str, str],
+        where: str,
+        at: _Locator,
+    ) -> None:
         if len(args) != len(params):
             message = (
                 f"{name!r} takes {len(params)} argument{'s' if len(params) != 1 else ''}, "
@@ -131,7 +143,7 @@ class Vocabulary:
             self.check_term(term, param.type, variables, where, at(index))
 
 
-def _locator(locations: Sequence[Location | None]):
+def _locator(locations: Sequence[Location | None]) -> _Locator:
     def at(index: int) -> Location | None:
         return locations[index] if index < len(locations) else None
 
