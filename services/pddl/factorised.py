@@ -22,16 +22,21 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Sequence
 from itertools import product
 from operator import itemgetter
+from typing import TypeAlias
 
 import numpy as np
 
 from services.pddl.objectsets import Bits, from_ids, ids_array, members
 
-Box = tuple[Bits, ...]
+Box: TypeAlias = tuple[Bits, ...]
 """One object set per argument; it stands for their cross product."""
 
-Node = bool | Bits | tuple
-"""A trie of some arity: bool (arity 0), bitset (1), or ``((X, child), ...)``."""
+Groups: TypeAlias = "tuple[tuple[Bits, Node], ...]"
+"""A trie of arity ``k >= 2``: ``((X, child), ...)``, children of arity ``k - 1``."""
+
+Node: TypeAlias = "bool | Bits | Groups"
+"""A trie of some arity: bool (arity 0), bitset (1), or :data:`Groups` (2 and more). The
+type of a node tells a leaf from groups; only the arity tells a bool from a bitset."""
 
 _PAIRS_BY_NUMPY = 4096
 """Above this many group pairs, overlapping groups are found through id -> group maps."""
@@ -81,7 +86,7 @@ class Factorised:
 
     def count(self) -> int:
         """The number of tuples, computed from the products."""
-        return _count(self.arity, self._node)
+        return _count(self._node)
 
     def boxes(self) -> tuple[Box, ...]:
         """The disjoint boxes that make up the relation (computed once)."""
@@ -90,15 +95,24 @@ class Factorised:
         return self._boxes
 
     def contains(self, ids: Sequence[int]) -> bool:
+        """Whether the tuple ``ids`` (one id per argument) is in the relation."""
         node = self._node
         for object_id in ids[:-1]:
+            if not isinstance(node, tuple):
+                raise _arity_error(self.arity, ids)
             for objects, child in node:
                 if objects >> object_id & 1:
                     node = child
                     break
             else:
                 return False
-        return bool(node >> ids[-1] & 1) if ids else bool(node)
+        if not ids:
+            if self.arity:
+                raise _arity_error(self.arity, ids)
+            return bool(node)
+        if isinstance(node, tuple):
+            raise _arity_error(self.arity, ids)
+        return bool(node >> ids[-1] & 1)
 
     def tuples(self) -> Iterator[tuple[int, ...]]:
         """Every tuple, box by box (this expands the products: for tests and small worlds)."""
@@ -106,13 +120,28 @@ class Factorised:
             yield from product(*(list(members(objects)) for objects in box))
 
     def union(self, other: Factorised) -> Factorised:
+        self._check_arity(other)
         return Factorised(self.arity, _union(self.arity, self._node, other._node))
 
     def difference(self, other: Factorised) -> Factorised:
+        self._check_arity(other)
         return Factorised(self.arity, _difference(self.arity, self._node, other._node))
+
+    def _check_arity(self, other: Factorised) -> None:
+        if other.arity != self.arity:
+            raise ValueError(f"relations of arity {self.arity} and {other.arity} do not combine")
 
 
 _EMPTY: tuple[Node, Node, Node] = (False, 0, ())
+
+
+def _arity_error(arity: int, ids: Sequence[int]) -> ValueError:
+    return ValueError(f"a relation of arity {arity} holds no {len(ids)}-tuple {tuple(ids)!r}")
+
+
+def _mixed_arities(a: Node, b: Node) -> TypeError:
+    """Tries of one arity are all leaves or all groups; these two are not."""
+    return TypeError(f"tries of different arities: a {type(a).__name__} and a {type(b).__name__}")
 
 
 def _box_node(box: Box) -> Node:
@@ -125,28 +154,22 @@ def _box_node(box: Box) -> Node:
     return node
 
 
-def _count(arity: int, node: Node) -> int:
-    if arity == 0:
-        return int(node)
-    if arity == 1:
-        return node.bit_count()
-    return sum(objects.bit_count() * _count(arity - 1, child) for objects, child in node)
+def _count(node: Node) -> int:
+    if isinstance(node, tuple):
+        return sum(objects.bit_count() * _count(child) for objects, child in node)
+    return node.bit_count()  # of a bool (arity 0) too: 1 for True, 0 for False
 
 
 def _boxes(arity: int, node: Node) -> Iterator[Box]:
-    if arity == 0:
-        if node:
-            yield ()
-    elif arity == 1:
-        if node:
-            yield (node,)
-    else:
+    if isinstance(node, tuple):
         for objects, child in node:
             for rest in _boxes(arity - 1, child):
                 yield (objects, *rest)
+    elif node:
+        yield () if arity == 0 else (node,)
 
 
-def _groups(pieces: Iterable[tuple[Bits, Node]]) -> tuple:
+def _groups(pieces: Iterable[tuple[Bits, Node]]) -> Groups:
     """The canonical node of disjoint ``(objects, child)`` pieces: equal children merged."""
     merged: dict[Node, Bits] = {}
     for objects, child in pieces:
@@ -172,13 +195,13 @@ def _from_tuples(arity: int, tuples: list[tuple[int, ...]]) -> Node:
 
 
 def _union(arity: int, a: Node, b: Node) -> Node:
-    if arity == 0:
-        return a or b
-    if arity == 1:
-        return a | b
+    if not isinstance(a, tuple) or not isinstance(b, tuple):
+        if isinstance(a, tuple) or isinstance(b, tuple):
+            raise _mixed_arities(a, b)
+        return a or b if arity == 0 else a | b
     if not a or not b:
         return a or b
-    pieces = []
+    pieces: list[tuple[Bits, Node]] = []
     for i, others in enumerate(_overlaps(a, b)):
         objects, child = a[i]
         for j in others:
@@ -193,13 +216,13 @@ def _union(arity: int, a: Node, b: Node) -> Node:
 
 
 def _difference(arity: int, a: Node, b: Node) -> Node:
-    if arity == 0:
-        return a and not b
-    if arity == 1:
-        return a & ~b
+    if not isinstance(a, tuple) or not isinstance(b, tuple):
+        if isinstance(a, tuple) or isinstance(b, tuple):
+            raise _mixed_arities(a, b)
+        return a and not b if arity == 0 else a & ~b
     if not a or not b:
         return a
-    pieces = []
+    pieces: list[tuple[Bits, Node]] = []
     for i, others in enumerate(_overlaps(a, b)):
         objects, child = a[i]
         for j in others:
@@ -221,12 +244,16 @@ def _union_all(arity: int, nodes: list[Node]) -> Node:
     if arity == 1:
         bits = 0
         for node in nodes:
+            if isinstance(node, tuple):
+                raise _mixed_arities(bits, node)
             bits |= node
         return bits
     if len(nodes) == 1:
         return nodes[0]
     by_child: dict[Node, Bits] = {}
     for node in nodes:
+        if not isinstance(node, tuple):
+            raise _mixed_arities(nodes[0], node)
         for objects, child in node:
             by_child[child] = by_child.get(child, 0) | objects
     by_objects: dict[Bits, list[Node]] = {}
@@ -270,7 +297,9 @@ def _refine(items: list[tuple[Bits, list[Node]]]) -> list[tuple[Bits, list[Node]
     return blocks
 
 
-def _refine_by_labels(items, covered: Bits) -> list[tuple[Bits, list[Node]]]:
+def _refine_by_labels(
+    items: list[tuple[Bits, list[Node]]], covered: Bits
+) -> list[tuple[Bits, list[Node]]]:
     """:func:`_refine` for many items: each object carries the label of its block, and
     item ``i`` splits every block it meets, so a label stands for the items that hold its
     objects (``origin``: the label it was split from, and ``i``)."""
@@ -285,7 +314,7 @@ def _refine_by_labels(items, covered: Bits) -> list[tuple[Bits, list[Node]]]:
     order = np.argsort(label[ids], kind="stable")
     ids, labels = ids[order], label[ids][order]
     starts = [0, *(np.flatnonzero(np.diff(labels)) + 1).tolist()]
-    blocks = []
+    blocks: list[tuple[Bits, list[Node]]] = []
     for start, end in zip(starts, [*starts[1:], len(ids)], strict=True):
         children: list[Node] = []
         current = int(labels[start])
@@ -296,14 +325,14 @@ def _refine_by_labels(items, covered: Bits) -> list[tuple[Bits, list[Node]]]:
     return blocks
 
 
-def _cover(node: tuple) -> Bits:
+def _cover(node: Groups) -> Bits:
     bits = 0
     for objects, _ in node:
         bits |= objects
     return bits
 
 
-def _overlaps(a: tuple, b: tuple) -> list[list[int]]:
+def _overlaps(a: Groups, b: Groups) -> list[list[int]]:
     """For each group of ``a``, the indexes of the groups of ``b`` it shares objects with."""
     covered = _cover(b)
     if len(a) * len(b) <= _PAIRS_BY_NUMPY:
@@ -321,7 +350,7 @@ def _overlaps(a: tuple, b: tuple) -> list[list[int]]:
     return result
 
 
-def _owners(node: tuple, length: int) -> np.ndarray:
+def _owners(node: Groups, length: int) -> np.ndarray:
     """For each object id below ``length``, the index of the group of ``node`` holding it
     (0 where none does)."""
     owner = np.zeros(length, np.int64)

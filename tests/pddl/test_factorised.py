@@ -62,6 +62,21 @@ def test_tuples_count_and_membership(relation):
     assert not any(stored.contains(t) for t in outside)
 
 
+@pytest.mark.parametrize("ids", [(), (1,), (1, 2, 3)])
+def test_membership_of_a_tuple_of_another_length_is_an_error(ids):
+    stored = Factorised.from_tuples(2, {(1, 2)})
+    with pytest.raises(ValueError, match=rf"arity 2 holds no {len(ids)}-tuple"):
+        stored.contains(ids)
+
+
+@pytest.mark.parametrize("other", [Factorised.empty(1), Factorised.from_tuples(3, {(1, 2, 3)})])
+def test_relations_of_different_arities_do_not_combine(other):
+    pair = Factorised.from_tuples(2, {(1, 2)})
+    for combine in (pair.union, pair.difference):
+        with pytest.raises(ValueError, match=rf"arity 2 and {other.arity} do not combine"):
+            combine(other)
+
+
 @given(relations())
 def test_boxes_are_disjoint_and_cover_the_relation(relation):
     arity, tuples = relation
