@@ -10,8 +10,9 @@ tests, ``(= (f a) v)`` in ``:init``), and ``:constants``. Everything else raises
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import TypeVar
 
 from services.pddl.errors import (
     PddlSemanticError,
@@ -19,8 +20,10 @@ from services.pddl.errors import (
     UnsupportedFeatureError,
 )
 from services.pddl.formulas import (
+    atom,
     condition,
     effects,
+    equality,
     expect_arity,
     expect_list,
     expect_symbol,
@@ -33,7 +36,9 @@ from services.pddl.model import (
     Action,
     Condition,
     Domain,
+    Equals,
     Fact,
+    FluentTerm,
     Function,
     Predicate,
     Problem,
@@ -60,6 +65,9 @@ SUPPORTED_REQUIREMENTS = frozenset(
 )
 _DOMAIN_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions")
 _UNSUPPORTED_SECTIONS = frozenset({":durative-action", ":derived", ":process", ":event"})
+
+_Declaration = TypeVar("_Declaration", Predicate, Function)
+_ValueType = TypeVar("_ValueType", Symbol | None, None)
 
 
 def load_domain(path: str | Path) -> Domain:
@@ -88,7 +96,8 @@ def _definition(text: str, filename: str, kind: str) -> tuple[Symbol, list[SList
     name = expect_symbol(header.items[1], f"a {kind} name")
     sections = [expect_list(node, "a section such as '(:init ...)'") for node in root.items[2:]]
     for section in sections:
-        if section.head() is None or not section.head().startswith(":"):
+        keyword = section.head()
+        if keyword is None or not keyword.startswith(":"):
             raise PddlSyntaxError("expected a section keyword such as ':init'", section.location)
     return name, sections
 
@@ -172,8 +181,12 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
         raise PddlSemanticError(error.message, single[":types"].location) from None
     constants = _typed_objects(single.get(":constants"), Vocabulary(bare, {}), "in :constants", {})
     vocabulary = Vocabulary(bare, constants)
-    predicates = _declarations(single.get(":predicates"), vocabulary, _predicate, "predicate")
-    functions = _declarations(single.get(":functions"), vocabulary, None, "function")
+    predicates = _declarations(
+        _predicate_entries(single.get(":predicates")), vocabulary, _declared_predicate, "predicate"
+    )
+    functions = _declarations(
+        _function_entries(single.get(":functions")), vocabulary, _function, "function"
+    )
     for clash in predicates.keys() & functions.keys():
         raise PddlSemanticError(
             f"{clash!r} is declared both as a predicate and as a function",
@@ -219,29 +232,40 @@ def _predicate(node: SList, vocabulary: Vocabulary, where: str) -> Predicate:
     return Predicate(name.text, parameters(SList(node.items[1:], node.location), vocabulary, where))
 
 
-def _declarations(section, vocabulary, make: Callable | None, kind: str) -> dict:
-    """Predicate declarations (``make`` given) or function declarations (``- type``
-    groups after the function heads, like a typed list)."""
-    result: dict = {}
-    if section is None:
-        return result
-    if make is not None:
-        entries = [(expect_list(node, f"a {kind} declaration"), None) for node in section.items[1:]]
-    else:
-        entries = _function_entries(section.items[1:])
+def _declarations(
+    entries: Sequence[tuple[SList, _ValueType]],
+    vocabulary: Vocabulary,
+    declare: Callable[[SList, _ValueType, Vocabulary, str], _Declaration],
+    kind: str,
+) -> dict[str, _Declaration]:
+    """Predicate or function declarations by name, each entry a declaration's node and
+    its value type (functions only); a name may be declared once."""
+    result: dict[str, _Declaration] = {}
     for node, value_type in entries:
         where = f"in the declaration of {kind} {node.head()!r}"
-        if make is not None:
-            declaration = make(node, vocabulary, where)
-        else:
-            declaration = _function(node, value_type, vocabulary, where)
+        declaration = declare(node, value_type, vocabulary, where)
         if declaration.name in result:
             raise PddlSemanticError(f"duplicate {kind} {declaration.name!r}", node.location)
         result[declaration.name] = declaration
     return result
 
 
-def _function_entries(items: tuple[Node, ...]) -> list[tuple[SList, Symbol | None]]:
+def _predicate_entries(section: SList | None) -> list[tuple[SList, None]]:
+    if section is None:
+        return []
+    return [(expect_list(node, "a predicate declaration"), None) for node in section.items[1:]]
+
+
+def _declared_predicate(node: SList, _: None, vocabulary: Vocabulary, where: str) -> Predicate:
+    return _predicate(node, vocabulary, where)
+
+
+def _function_entries(section: SList | None) -> list[tuple[SList, Symbol | None]]:
+    """Function heads, each with the type of the ``- type`` group it precedes (like a
+    typed list; None after the last group)."""
+    if section is None:
+        return []
+    items = section.items[1:]
     entries: list[tuple[SList, Symbol | None]] = []
     pending: list[SList] = []
     index = 0
@@ -350,12 +374,13 @@ def _init(section: SList | None, vocabulary: Vocabulary) -> State:
     for node in section.items[1:]:
         node = expect_list(node, "an initial fact")
         if node.head() == "=":
-            equality = condition(node, vocabulary, {}, "in :init")
-            fluent, value = equality.left, equality.right
-            if isinstance(fluent, str):
-                raise PddlSemanticError(
-                    "expected '(= (FUNCTION ARGS) VALUE)' in :init", node.location
-                )
+            match equality(node, vocabulary, {}, "in :init"):
+                case Equals(FluentTerm() as fluent, str() as value):
+                    pass
+                case _:
+                    raise PddlSemanticError(
+                        "expected '(= (FUNCTION ARGS) VALUE)' in :init", node.location
+                    )
             key = (fluent.function, fluent.args)
             if values.get(key, value) != value:
                 raise PddlSemanticError(
@@ -368,8 +393,8 @@ def _init(section: SList | None, vocabulary: Vocabulary) -> State:
         elif node.head() in ("not", "and", "or", "forall", "exists", "imply", None):
             raise PddlSyntaxError("expected a ground atom or '(= (f a) v)' in :init", node.location)
         else:
-            atom = condition(node, vocabulary, {}, "in :init")
-            facts.append(Fact(atom.predicate, atom.args))
+            initial = atom(node, vocabulary, {}, "in :init")
+            facts.append(Fact(initial.predicate, initial.args))
     return State(facts)
 
 
