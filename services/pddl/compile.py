@@ -19,8 +19,9 @@ of the original; :meth:`CompiledTask.decode` checks each step against the domain
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
+from typing import assert_never
 
 from services.pddl.errors import PddlSemanticError
 from services.pddl.model import (
@@ -117,7 +118,9 @@ def compile_task(
     )
 
 
-def _helper_predicates(domain, facts, declared) -> dict[str, Predicate]:
+def _helper_predicates(
+    domain: Domain, facts: tuple[Fact, ...], declared: Iterable[Predicate]
+) -> dict[str, Predicate]:
     helpers = {p.name: p for p in declared}
     for fact in facts:
         if fact.predicate not in helpers and fact.predicate not in domain.predicates:
@@ -161,7 +164,7 @@ def _untyped(params: Iterable[Parameter]) -> tuple[Parameter, ...]:
 def _condition(condition: Condition, names: _Names) -> Condition:
     """The condition over predicates only, quantified variables guarded by type."""
     match condition:
-        case Equals(FluentTerm(function, args), value):
+        case Equals(FluentTerm(function, args), str() as value):
             return Atom(function, (*args, value))
         case Not(body):
             return Not(_condition(body, names))
@@ -190,7 +193,12 @@ class _FlatEffect:
     literal: Condition
 
 
-def _flatten(effects: tuple[Effect, ...], names: _Names, params=(), condition=()):
+def _flatten(
+    effects: tuple[Effect, ...],
+    names: _Names,
+    params: tuple[Parameter, ...] = (),
+    condition: tuple[Condition, ...] = (),
+) -> Iterator[_FlatEffect]:
     for effect in effects:
         match effect:
             case Add(atom):
@@ -208,6 +216,8 @@ def _flatten(effects: tuple[Effect, ...], names: _Names, params=(), condition=()
                 yield from _flatten(
                     inner, names, (*params, *_untyped(inner_params)), (*condition, *guards)
                 )
+            case _:
+                assert_never(effect)
 
 
 def _write_flat(effect: _FlatEffect) -> str:
@@ -250,7 +260,7 @@ def _domain_text(domain: Domain, names: _Names) -> str:
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 
-def _problem_text(problem: Problem, goal: Condition, extra: tuple[Fact, ...], names) -> str:
+def _problem_text(problem: Problem, goal: Condition, extra: tuple[Fact, ...], names: _Names) -> str:
     domain = problem.domain
     type_facts = [
         f"({names.type_predicate[t]} {obj})"

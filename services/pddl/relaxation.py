@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from itertools import count
+from typing import assert_never
 
 from services.pddl.model import (
     Action,
@@ -102,6 +103,8 @@ def changed_names(domain: Domain) -> frozenset[str]:
                     names.add(fluent.function)
                 case When(_, inner) | ForallEffect(_, inner):
                     visit(inner)
+                case _:
+                    assert_never(effect)
 
     for action in domain.actions.values():
         visit(action.effects)
@@ -111,7 +114,7 @@ def changed_names(domain: Domain) -> frozenset[str]:
 class _Collector:
     """Accumulates the parts of one body while walking a condition."""
 
-    def __init__(self, static: frozenset[str], fresh: count) -> None:
+    def __init__(self, static: frozenset[str], fresh: count[int]) -> None:
         self.static = static
         self.fresh = fresh
         self.atoms: list[Pattern] = []
@@ -133,19 +136,24 @@ class _Collector:
         def rename(terms: tuple[Term, ...]) -> tuple[Term, ...]:
             return tuple(renaming.get(t, t) for t in terms)
 
+        def rename_pair(left: Term, right: Term) -> tuple[Term, Term]:
+            return renaming.get(left, left), renaming.get(right, right)
+
+        # A fluent stands on the left of '=' only (the parser and check_condition see to
+        # it), so the right side is a term; an '=' built otherwise is relaxed to true.
         match condition:
             case Atom(predicate, args):
                 self.atoms.append(Pattern(predicate, rename(args)))
-            case Equals(FluentTerm(function, args), value):
+            case Equals(FluentTerm(function, args), str() as value):
                 self.atoms.append(Pattern(function, rename((*args, value))))
-            case Equals(left, right):
-                self.equal.append(rename((left, right)))
+            case Equals(str() as left, str() as right):
+                self.equal.append(rename_pair(left, right))
             case Not(Atom(predicate, args)) if predicate in self.static:
                 self.absent.append(Pattern(predicate, rename(args)))
-            case Not(Equals(FluentTerm(function, args), value)) if function in self.static:
+            case Not(Equals(FluentTerm(function, args), str() as value)) if function in self.static:
                 self.absent.append(Pattern(function, rename((*args, value))))
             case Not(Equals(str() as left, str() as right)):
-                self.distinct.append(rename((left, right)))
+                self.distinct.append(rename_pair(left, right))
             case And(parts) | Or((_,) as parts):
                 for part in parts:
                     self.walk(part, renaming)
@@ -208,7 +216,7 @@ def relax_condition(
     condition: Condition,
     params: tuple[Parameter, ...],
     static: frozenset[str],
-    fresh: count | None = None,
+    fresh: count[int] | None = None,
 ) -> tuple[Body, dict[str, Term]]:
     """Relax ``condition`` with ``params`` free. Returns the body and where each
     parameter ended up after unification (itself, another variable, or a constant)."""
@@ -225,7 +233,9 @@ def action_rules(action: Action, static: frozenset[str]) -> list[Rule]:
     rules: list[Rule] = []
     fresh = count()
 
-    def visit(effects: tuple[Effect, ...], condition: Condition, params: tuple[Parameter, ...]):
+    def visit(
+        effects: tuple[Effect, ...], condition: Condition, params: tuple[Parameter, ...]
+    ) -> None:
         for effect in effects:
             match effect:
                 case Add(Atom(predicate, args)):
@@ -238,6 +248,8 @@ def action_rules(action: Action, static: frozenset[str]) -> list[Rule]:
                     visit(inner, condition, params + inner_params)
                 case Delete():
                     pass  # the delete relaxation
+                case _:
+                    assert_never(effect)
 
     def emit(head: Pattern, condition: Condition, params: tuple[Parameter, ...]) -> None:
         body, placement = relax_condition(condition, params, static, fresh)
