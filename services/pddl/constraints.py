@@ -22,10 +22,11 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from enum import Enum
+from typing import TypeAlias, assert_never
 
 import numpy as np
 
-from services.pddl.boxes import Absent, Distinct, Term, cut
+from services.pddl.boxes import Absent, Distinct, Term, Test, cut
 from services.pddl.factorised import Box, Factorised
 from services.pddl.objectsets import Bits, ids_array, members
 
@@ -63,6 +64,7 @@ def merged(constraints: list[Constraint]) -> tuple[Constraint, ...]:
         if host is None:
             unmerged.append(test)
             continue
+        cutter: Test
         if test.kind is Kind.DISTINCT:
             cutter = Distinct(*test.terms)
         else:
@@ -81,6 +83,8 @@ def revise(constraint: Constraint, domains: Domains) -> dict[str, Bits]:
             supported = _absent_support(constraint, domains)
         case Kind.DISTINCT:
             supported = _distinct_support(constraint, domains)
+        case _:
+            assert_never(constraint.kind)
     return {v: s for v, s in supported.items() if s != domains[v]}
 
 
@@ -164,7 +168,7 @@ def message(
     def total(variable: str, objects: Bits) -> int:
         if variable not in weights:
             return objects.bit_count()
-        return weights[variable][ids_array(objects)].sum()
+        return int(weights[variable][ids_array(objects)].sum())
 
     def others(sets: Mapping[str, Bits]) -> int:
         result = 1
@@ -173,7 +177,7 @@ def message(
                 result *= total(variable, objects)
         return result
 
-    out = np.zeros(size, dtype)
+    out: np.ndarray = np.zeros(size, dtype)
     here = ids_array(domains[towards])
     match constraint.kind:
         case Kind.DISTINCT:
@@ -193,15 +197,22 @@ def message(
                 sets = {v: b & domains[v] for v, b in zip(constraint.variables, box, strict=True)}
                 if all(sets.values()):
                     out[ids_array(sets[towards])] += sign * others(sets)
+        case _:
+            assert_never(constraint.kind)
     return out
+
+
+_GraphNode: TypeAlias = tuple[str, int | str]
+"""A node of the constraint graph: ``("c", index)`` of a constraint, ``("v", name)`` of a
+variable."""
 
 
 def berge_acyclic(scopes: Iterable[Iterable[str]]) -> bool:
     """No cycle in the bipartite graph of variables and constraints (given by the
     variables each constraint binds)."""
-    parent: dict[object, object] = {}
+    parent: dict[_GraphNode, _GraphNode] = {}
 
-    def find(node):
+    def find(node: _GraphNode) -> _GraphNode:
         parent.setdefault(node, node)
         while parent[node] != node:
             node = parent[node]

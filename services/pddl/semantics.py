@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from itertools import product
+from typing import assert_never
 
 from services.pddl.errors import PddlSemanticError
 from services.pddl.model import (
@@ -141,6 +142,8 @@ def effects(
                 for b in _bindings(params, problem, binding):
                     for e in inner:
                         collect(e, b)
+            case _:
+                assert_never(effect)
 
     binding = action_binding(action, args, problem)
     for effect in action.effects:
