@@ -51,13 +51,10 @@ class Distinct:
 
     def cut(self, boxes: Sequence[Box], names: Sequence[str]) -> list[Box]:
         """The tuples of ``boxes`` (over ``names``) with distinct values, as boxes."""
-        if isinstance(self.right, int) or isinstance(self.left, int):
-            variable, constant = (
-                (self.left, self.right) if isinstance(self.right, int) else (self.right, self.left)
-            )
-            i = names.index(variable)
-            kept = [_with(box, {i: box[i] & ~(1 << constant)}) for box in boxes]
-            return [box for box in kept if box[i]]
+        if isinstance(self.right, int):
+            return _without(boxes, names.index(self.left), self.right)
+        if isinstance(self.left, int):
+            return _without(boxes, names.index(self.right), self.left)
         i, j = names.index(self.left), names.index(self.right)
         pieces = []
         for box in boxes:
@@ -106,6 +103,12 @@ class Absent:
 Test = Distinct | Absent
 
 
+def _without(boxes: Sequence[Box], i: int, constant: int) -> list[Box]:
+    """The boxes with object ``constant`` taken out of set ``i`` (those left nonempty)."""
+    kept = [_with(box, {i: box[i] & ~(1 << constant)}) for box in boxes]
+    return [box for box in kept if box[i]]
+
+
 def cut(boxes: Iterable[Box], names: Sequence[str], tests: Sequence[Test]) -> list[Box]:
     """The parts of ``boxes`` (over ``names``) that pass every test."""
     boxes = list(boxes)
@@ -145,14 +148,15 @@ def place(boxes: Iterable[Box], names: Sequence[str], template: Sequence[Term]) 
     """Boxes over ``template``: a variable's set, a constant's singleton; a variable that
     occurs twice takes one value at a time."""
     where = [names.index(t) if isinstance(t, str) else None for t in template]
+    singletons = [0 if isinstance(t, str) else 1 << t for t in template]
     repeated = [
         [k for k, t in enumerate(template) if t == v]
         for v in dict.fromkeys(t for t in template if isinstance(t, str))
         if template.count(v) > 1
     ]
-    out = []
+    out: list[Box] = []
     for box in boxes:
-        placed = [box[w] if w is not None else 1 << t for w, t in zip(where, template, strict=True)]
+        placed = [box[w] if w is not None else s for w, s in zip(where, singletons, strict=True)]
         pending = [placed]
         for positions in repeated:
             pending = [

@@ -7,7 +7,7 @@ to it returns exactly the part that was new, which drives semi-naive evaluation.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import ItemsView, Iterable
 
 from services.pddl.factorised import Factorised
 
@@ -22,6 +22,10 @@ class Relations:
 
     def names(self) -> Iterable[str]:
         return self._relations.keys()
+
+    def items(self) -> ItemsView[str, Factorised]:
+        """Each name with its relation, in the order the names were first added."""
+        return self._relations.items()
 
     def add(self, name: str, relation: Factorised) -> Factorised:
         """Add the tuples of ``relation``; returns the ones that were new."""
