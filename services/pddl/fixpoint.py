@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence, Set
 from dataclasses import dataclass
+from typing import TypeAlias
 
 from services.pddl.boxes import Absent, Distinct, Term, Test, cut, join, match, place, terms_of
 from services.pddl.factorised import Box, Factorised
@@ -30,8 +31,25 @@ from services.pddl.objectsets import Bits, ObjectIndex
 from services.pddl.relations import Relations
 from services.pddl.relaxation import Body, Pattern, Rule
 
-Domains = Mapping[str, Bits | None]
+Domains: TypeAlias = Mapping[str, Bits | None]
 """Per variable, the objects its types allow; None if any object will do."""
+
+Typed: TypeAlias = Callable[[str, int, Bits], bool]
+"""``typed(predicate, position, objects)``: whether every atom of ``predicate`` has an
+object of ``objects`` at ``position``."""
+
+DomainRelation: TypeAlias = Callable[[str | None, Bits | None], str]
+"""``domain_relation(variable, objects)``: the name of a unary relation of ``objects``
+(all objects if None), or of the 0-ary relation holding ``()`` if ``variable`` is None."""
+
+_Shape: TypeAlias = tuple[
+    tuple[int | tuple[str, int], ...], tuple[tuple[int, Bits], ...], tuple[int, ...]
+]
+"""A selection up to variable names: its terms (variables numbered by first occurrence,
+constants as ``("=", id)``), its guards and its kept variables, by number."""
+
+_SelectKey: TypeAlias = tuple[str, _Shape]
+"""A selection's source relation and shape: one select step serves all equal keys."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,7 +123,16 @@ def _tests(body: Body, initial: Relations, index: ObjectIndex) -> list[Test]:
     return tests
 
 
-def split(rule, name, domains, initial, index, domain_relation, typed, selects) -> list[Step]:
+def split(
+    rule: Rule,
+    name: str,
+    domains: Domains,
+    initial: Relations,
+    index: ObjectIndex,
+    domain_relation: DomainRelation,
+    typed: Typed,
+    selects: dict[_SelectKey, str],
+) -> list[Step]:
     """The steps that evaluate ``rule``; intermediate relations are named ``name.k``.
 
     ``domain_relation(variable, objects)`` names a unary relation holding a variable's
@@ -145,14 +172,14 @@ def split(rule, name, domains, initial, index, domain_relation, typed, selects) 
             tests.remove(test)
         return ready
 
-    selected = []
+    selected: list[tuple[Pattern, tuple[str, ...], tuple[tuple[str, Bits], ...]]] = []
     for pattern in patterns:
         variables = pattern.variables()
         guards = tuple(
-            (v, domains[v])
+            (v, allowed)
             for v in variables
-            if domains.get(v) is not None
-            and not typed(pattern.predicate, pattern.terms.index(v), domains[v])
+            if (allowed := domains.get(v)) is not None
+            and not typed(pattern.predicate, pattern.terms.index(v), allowed)
         )
         selected.append((pattern, variables, guards))
     for position, (pattern, variables, guards) in enumerate(selected):
@@ -189,11 +216,13 @@ def split(rule, name, domains, initial, index, domain_relation, typed, selects) 
     return steps
 
 
-def _shape(terms, guards, keep) -> tuple:
+def _shape(
+    terms: tuple[Term, ...], guards: tuple[tuple[str, Bits], ...], keep: tuple[str, ...]
+) -> _Shape:
     """A selection up to variable names: the same shape selects the same tuples."""
     number = {v: i for i, v in enumerate(dict.fromkeys(t for t in terms if isinstance(t, str)))}
     return (
-        tuple(number.get(t, t) if isinstance(t, str) else ("=", t) for t in terms),
+        tuple(number[t] if isinstance(t, str) else ("=", t) for t in terms),
         tuple((number[v], allowed) for v, allowed in guards),
         tuple(number[v] for v in keep),
     )
@@ -203,17 +232,18 @@ def _tested(variable: str, tests: Sequence[Test]) -> bool:
     return any(variable in test.variables for test in tests)
 
 
-def _best_pair(relations, needed) -> tuple[int, int]:
+def _best_pair(
+    relations: Sequence[tuple[str, tuple[str, ...]]], needed: Callable[[Sequence[int]], set[str]]
+) -> tuple[int, int]:
     """Most shared variables first, then fewest variables kept, then source order."""
-    best = None
-    for i in range(len(relations)):
-        for j in range(i + 1, len(relations)):
-            a, b = set(relations[i][1]), set(relations[j][1])
-            kept = len((a | b) & needed((i, j)))
-            score = (-len(a & b), kept, i, j)
-            if best is None or score < best:
-                best = score
-    return best[2], best[3]
+
+    def score(pair: tuple[int, int]) -> tuple[int, int, int, int]:
+        i, j = pair
+        a, b = set(relations[i][1]), set(relations[j][1])
+        return (-len(a & b), len((a | b) & needed(pair)), i, j)
+
+    pairs = [(i, j) for i in range(len(relations)) for j in range(i + 1, len(relations))]
+    return min(pairs, key=score)
 
 
 def saturate(
@@ -221,7 +251,7 @@ def saturate(
     initial: Relations,
     index: ObjectIndex,
     all_objects: Bits,
-    typed: Callable[[str, int, Bits], bool],
+    typed: Typed,
 ) -> Relations:
     """All atoms reachable from ``initial`` under ``rules`` (the least fixpoint); each
     rule comes with the type domains of its variables (None: ``all_objects``); ``index``
@@ -229,8 +259,8 @@ def saturate(
     also holds the intermediate relations (names starting with ``#``)."""
     reached = Relations()
     delta: dict[str, Factorised] = {}
-    for name in initial.names():
-        delta[name] = reached.add(name, initial.get(name))
+    for name, relation in initial.items():
+        delta[name] = reached.add(name, relation)
     domain_names: dict[Bits | None, str] = {}
 
     def domain_relation(variable: str | None, objects: Bits | None) -> str:
@@ -245,7 +275,7 @@ def saturate(
         return domain_names[key]
 
     steps: list[Step] = []
-    selects: dict[tuple, str] = {}
+    selects: dict[_SelectKey, str] = {}
     for number, (rule, domains) in enumerate(rules):
         steps += split(
             rule, f"#rule{number}", domains, initial, index, domain_relation, typed, selects

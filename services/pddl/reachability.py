@@ -23,12 +23,12 @@ from collections.abc import Iterator, Sequence, Set
 from dataclasses import dataclass
 
 from services.pddl.factorised import Factorised
-from services.pddl.fixpoint import saturate
+from services.pddl.fixpoint import Domains, saturate
 from services.pddl.instances import ActionInstances
 from services.pddl.model import ROOT_TYPE, Fact, Problem, State, is_variable
 from services.pddl.objectsets import Bits, ObjectIndex
 from services.pddl.relations import Relations
-from services.pddl.relaxation import Body, action_rules, changed_names, relax_condition
+from services.pddl.relaxation import Body, Rule, action_rules, changed_names, relax_condition
 
 _INTERMEDIATE = "#"
 """Names of the fixpoint's intermediate relations start with this."""
@@ -104,8 +104,8 @@ class Reachability:
     def fact_count(self) -> int:
         """The number of reachable facts, counted from the products."""
         return sum(
-            self._reached.get(name).count()
-            for name in self._reached.names()
+            relation.count()
+            for name, relation in self._reached.items()
             if not name.startswith(_INTERMEDIATE)
         )
 
@@ -176,7 +176,9 @@ class Reachability:
     def _guards(self, body: Body) -> dict[str, Bits | None]:
         return {variable: self._domain(types) for variable, types in body.types.items()}
 
-    def _declared_types(self, guarded) -> dict[str, tuple[str, ...]]:
+    def _declared_types(
+        self, guarded: Sequence[tuple[Rule, Domains]]
+    ) -> dict[str, tuple[str, ...]]:
         """Argument types of each predicate and function (value type last) whose atoms
         are sure to respect them: the initial ones do (the parser checks them), derived
         ones do if every effect on the name writes objects of the declared types."""
@@ -214,8 +216,13 @@ class _Atoms(Set[tuple[str, ...]]):
             return False
         if len(args) != self._relation.arity:
             return False
-        ids = [self._index.get(a) for a in args]
-        return None not in ids and self._relation.contains(ids)
+        ids: list[int] = []
+        for name in args:
+            object_id = self._index.get(name)
+            if object_id is None:
+                return False
+            ids.append(object_id)
+        return self._relation.contains(ids)
 
     def __iter__(self) -> Iterator[tuple[str, ...]]:
         if self._relation is not None:
