@@ -5,6 +5,8 @@ from __future__ import annotations
 import random
 import resource
 import time
+from collections.abc import Callable, Set
+from typing import ParamSpec
 
 import numpy as np
 
@@ -13,6 +15,8 @@ from services.pddl.reachability import relaxed_reachability
 
 MENU_SET_SIZE = 3
 """How many objects a fixed earlier argument of a menu query allows."""
+
+_Arguments = ParamSpec("_Arguments")
 
 
 def measure_reachability(problem: Problem, seed: int = 0) -> dict[str, float | int]:
@@ -30,9 +34,9 @@ def measure_reachability(problem: Problem, seed: int = 0) -> dict[str, float | i
     start = time.perf_counter()
     reach = relaxed_reachability(problem)
     explored = time.perf_counter()
-    free_candidates = {}
+    free_candidates: dict[tuple[str, int], frozenset[str]] = {}
     for name, action in problem.domain.actions.items():
-        free = [None] * len(action.params)
+        free: list[Set[str] | None] = [None] * len(action.params)
         for index in range(len(action.params)):
             free_candidates[name, index] = reach.candidates(name, index, free)
     queried = time.perf_counter()
@@ -41,11 +45,11 @@ def measure_reachability(problem: Problem, seed: int = 0) -> dict[str, float | i
     counted = time.perf_counter()
 
     rng = random.Random(seed)
-    query_s = []
+    query_s: list[float] = []
     for name, action in problem.domain.actions.items():
         for index in range(len(action.params)):
             for fixed in range(min(2, index) + 1):
-                chosen = [None] * len(action.params)
+                chosen: list[Set[str] | None] = [None] * len(action.params)
                 for earlier in range(index - fixed, index):
                     pool = sorted(free_candidates[name, earlier])
                     chosen[earlier] = frozenset(rng.sample(pool, min(MENU_SET_SIZE, len(pool))))
@@ -65,7 +69,9 @@ def measure_reachability(problem: Problem, seed: int = 0) -> dict[str, float | i
     }
 
 
-def _seconds(query, *args) -> float:
+def _seconds(
+    query: Callable[_Arguments, object], *args: _Arguments.args, **kwargs: _Arguments.kwargs
+) -> float:
     start = time.perf_counter()
-    query(*args)
+    query(*args, **kwargs)
     return time.perf_counter() - start

@@ -23,7 +23,7 @@ and recurses.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, Sequence, Set
 
 import numpy as np
 
@@ -147,7 +147,7 @@ class ActionInstances:
 
     # --- counting -------------------------------------------------------------------
 
-    def _count(self, domains: Domains, limit: int | None, scope=None) -> int:
+    def _count(self, domains: Domains, limit: int | None, scope: Set[str] | None = None) -> int:
         """Distinct parameter tuples over GAC-consistent ``domains``, restricted to the
         variables in ``scope`` (all if None): split into independent components and
         branch on a parameter variable in each."""
@@ -159,7 +159,13 @@ class ActionInstances:
                 return total
         return total
 
-    def _count_component(self, component, domains, param_variables, limit) -> int:
+    def _count_component(
+        self,
+        component: list[str],
+        domains: Domains,
+        param_variables: Set[str],
+        limit: int | None,
+    ) -> int:
         branching = [v for v in component if v in param_variables]
         if len(component) == 1:
             return domains[component[0]].bit_count() if branching else 1
@@ -179,7 +185,9 @@ class ActionInstances:
                 break
         return count
 
-    def _tree_count(self, component, domains: Domains, param_variables) -> int | None:
+    def _tree_count(
+        self, component: list[str], domains: Domains, param_variables: Set[str]
+    ) -> int | None:
         """The distinct parameter tuples of a part whose linking constraints (those on
         two or more of its variables) form a tree, by messages from the leaves to a
         parameter at the root. A subtree without parameters only has to exist: its
@@ -204,7 +212,8 @@ class ActionInstances:
             for constraint in linking:
                 if constraint is parent or variable not in constraint.variables:
                     continue
-                below, flags = {}, []
+                below: dict[str, np.ndarray] = {}
+                flags: list[bool] = []
                 for child in constraint.variables:
                     if child in scope and child != variable:
                         counted = weights(child, constraint)
@@ -232,7 +241,7 @@ class ActionInstances:
         reduced = self._propagate({**domains, variable: 1 << value})
         return reduced is not None and self._count(reduced, limit=1) > 0
 
-    def _solvable(self, component, domains) -> bool:
+    def _solvable(self, component: list[str], domains: Domains) -> bool:
         """Whether the (non-parameter) variables of a component have some solution."""
         variable = min(component, key=lambda v: domains[v].bit_count())
         scope = set(component)
@@ -244,7 +253,7 @@ class ActionInstances:
                 return True
         return False
 
-    def _components(self, domains: Domains, scope=None) -> list[list[str]]:
+    def _components(self, domains: Domains, scope: Set[str] | None = None) -> list[list[str]]:
         """The open variables (more than one value) of ``scope``, grouped by the
         constraints that link them."""
         open_variables = [
