@@ -105,10 +105,10 @@ def context(name: str, robot_room: str = "kitchen") -> World:
         world.add("connected", a, b)
         world.add("connected", b, a)
     world.add("arm-empty", ROBOT)
-    for furniture, (_, room, side) in FURNITURE.items():
+    for furniture, (_, room, aligned_side) in FURNITURE.items():
         world.assign("in", furniture, room)
-        if side is not None:
-            world.assign("aligned", furniture, side)
+        if aligned_side is not None:
+            world.assign("aligned", furniture, aligned_side)
     for human, room in HUMANS.items():
         world.assign("in", human, room)
     world.assign("in", ROBOT, robot_room)
