@@ -120,16 +120,14 @@ class Factorised:
             yield from product(*(list(members(objects)) for objects in box))
 
     def union(self, other: Factorised) -> Factorised:
-        self._check_arity(other)
+        if other.arity != self.arity:
+            raise _combination_error(self, other)
         return Factorised(self.arity, _union(self.arity, self._node, other._node))
 
     def difference(self, other: Factorised) -> Factorised:
-        self._check_arity(other)
-        return Factorised(self.arity, _difference(self.arity, self._node, other._node))
-
-    def _check_arity(self, other: Factorised) -> None:
         if other.arity != self.arity:
-            raise ValueError(f"relations of arity {self.arity} and {other.arity} do not combine")
+            raise _combination_error(self, other)
+        return Factorised(self.arity, _difference(self.arity, self._node, other._node))
 
 
 _EMPTY: tuple[Node, Node, Node] = (False, 0, ())
@@ -137,6 +135,10 @@ _EMPTY: tuple[Node, Node, Node] = (False, 0, ())
 
 def _arity_error(arity: int, ids: Sequence[int]) -> ValueError:
     return ValueError(f"a relation of arity {arity} holds no {len(ids)}-tuple {tuple(ids)!r}")
+
+
+def _combination_error(a: Factorised, b: Factorised) -> ValueError:
+    return ValueError(f"relations of arity {a.arity} and {b.arity} do not combine")
 
 
 def _mixed_arities(a: Node, b: Node) -> TypeError:
@@ -195,10 +197,12 @@ def _from_tuples(arity: int, tuples: list[tuple[int, ...]]) -> Node:
 
 
 def _union(arity: int, a: Node, b: Node) -> Node:
-    if not isinstance(a, tuple) or not isinstance(b, tuple):
-        if isinstance(a, tuple) or isinstance(b, tuple):
+    if not isinstance(a, tuple):
+        if isinstance(b, tuple):
             raise _mixed_arities(a, b)
         return a or b if arity == 0 else a | b
+    if not isinstance(b, tuple):
+        raise _mixed_arities(a, b)
     if not a or not b:
         return a or b
     pieces: list[tuple[Bits, Node]] = []
@@ -216,10 +220,12 @@ def _union(arity: int, a: Node, b: Node) -> Node:
 
 
 def _difference(arity: int, a: Node, b: Node) -> Node:
-    if not isinstance(a, tuple) or not isinstance(b, tuple):
-        if isinstance(a, tuple) or isinstance(b, tuple):
+    if not isinstance(a, tuple):
+        if isinstance(b, tuple):
             raise _mixed_arities(a, b)
         return a and not b if arity == 0 else a & ~b
+    if not isinstance(b, tuple):
+        raise _mixed_arities(a, b)
     if not a or not b:
         return a
     pieces: list[tuple[Bits, Node]] = []
