@@ -20,11 +20,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
-from schemas.goals import MenuEntry, MenuView
+from schemas.goals import MenuView
 from services.cli.menu_prompt import ChoiceRefused, dialogue, line_reader
 from services.cli.names import did_you_mean
 from services.goals import ChoiceError, GoalMenu, GoalsError, Vocabulary
-from services.goals.sessions import NO_REVISION, wire_goal
+from services.goals.sessions import wire_view
 from services.pddl import PddlError, load_domain, load_problem
 
 NAME = "menu"
@@ -156,18 +156,7 @@ def menu_record(session: GoalMenu, chosen: str | None) -> dict[str, Any]:
 
 def view_of(session: GoalMenu) -> MenuView:
     """The session's menu as the goals service would show it (no session id, no kb)."""
-    menu = session.menu
-    return MenuView(
-        session_id="",
-        revision=NO_REVISION,
-        title=menu.title,
-        entries=tuple(
-            MenuEntry(label=e.label, formula=e.formula, objects=e.objects, kind=e.kind.value)
-            for e in menu.entries
-        ),
-        complete=menu.complete,
-        goal=wire_goal(session) if menu.complete else None,
-    )
+    return wire_view(session)
 
 
 class LocalMenu:

@@ -207,21 +207,38 @@ class SessionTable:
     def view(self, session_id: str) -> MenuView:
         """The session's menu as the wire shows it, at the table's revision."""
         session = self._session(session_id)
-        menu = session.menu.menu
-        entries = tuple(
-            MenuEntry(label=e.label, formula=e.formula, objects=e.objects, kind=e.kind, key=e.key)
-            for e in menu.entries
-        )
-        return MenuView(
-            stamp_ns=self.stamp_ns,
+        return wire_view(
+            session.menu,
             session_id=session_id,
             revision=self.revision,
-            title=menu.title,
-            entries=entries,
-            complete=menu.complete,
-            goal=wire_goal(session.menu) if menu.complete else None,
+            stamp_ns=self.stamp_ns,
             dropped=session.dropped,
         )
+
+
+def wire_view(
+    menu: GoalMenu,
+    *,
+    session_id: str = "",
+    revision: int = NO_REVISION,
+    stamp_ns: int = 0,
+    dropped: tuple[str, ...] = (),
+) -> MenuView:
+    """A session's menu as the wire shows it (offline menus too: no id, no kb revision)."""
+    shown = menu.menu
+    return MenuView(
+        stamp_ns=stamp_ns,
+        session_id=session_id,
+        revision=revision,
+        title=shown.title,
+        entries=tuple(
+            MenuEntry(label=e.label, formula=e.formula, objects=e.objects, kind=e.kind, key=e.key)
+            for e in shown.entries
+        ),
+        complete=shown.complete,
+        goal=wire_goal(menu) if shown.complete else None,
+        dropped=dropped,
+    )
 
 
 def _chosen_words(menu: GoalMenu) -> dict[str, str]:
