@@ -1,7 +1,8 @@
 """From observed poses to placement facts, with hysteresis.
 
-A region map names boxes of the world frame after the base (furniture) they belong to:
-an object whose marker lies in the box of `shelf1` is *on* `shelf1`, i.e. the fact
+A region map (services/world/region_map.py, shared with the simulation, which builds it
+from the scene file) names boxes of the world frame after the base they belong to: an
+object whose marker lies in the box of `shelf1` is *on* `shelf1`, i.e. the fact
 `(position obj shelf1)`.
 
 Hysteresis, so that one noisy frame never flips a fact:
@@ -16,37 +17,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import msgspec
-
 from services.runtime.config import ConfigError, load_toml
+from services.world.region_map import Region, RegionMap, Vector
 
-Vector = tuple[float, float, float]
-
-
-class Region(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
-    base: str  # the PDDL object the region belongs to
-    min_m: Vector
-    max_m: Vector
-
-    def contains(self, point: Vector, grow_m: float = 0.0) -> bool:
-        return all(
-            lo - grow_m <= p <= hi + grow_m
-            for p, lo, hi in zip(point, self.min_m, self.max_m, strict=True)
-        )
-
-
-class RegionMap(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
-    regions: list[Region]
-    fluent: str = "position"  # the object fluent a placement sets
-    margin_m: float = 0.02
-    confirm_frames: int = 3
-
-    def region_of(self, base: str) -> Region | None:
-        return next((r for r in self.regions if r.base == base), None)
-
-    def entered(self, point: Vector) -> Region | None:
-        """The region `point` lies well inside (shrunk by the margin), if any."""
-        return next((r for r in self.regions if r.contains(point, -self.margin_m)), None)
+__all__ = ["PlacementTracker", "Region", "RegionMap", "Vector", "load_region_map"]
 
 
 def load_region_map(path: Path) -> RegionMap:
