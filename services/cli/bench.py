@@ -8,7 +8,7 @@ import sys
 from collections.abc import Callable
 from typing import TypeVar
 
-from services.bench import goals_bench, steps_bench
+from services.bench import goals_bench, sim_bench, steps_bench
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 
@@ -146,6 +146,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     steps.add_argument("--json", action="store_true", help="print the figures as JSON")
     steps.set_defaults(_bench=_run_steps)
+
+    sim = sub.add_parser(
+        "sim",
+        help="SAPIEN simulation speed: physics step, render, real-time factor, fetch run",
+        description=sim_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sim.add_argument("--camera", default="pantry", help="the one camera (default: pantry)")
+    sim.add_argument("--rate", choices=["max"], default="max", help="only max for now")
+    sim.add_argument("--json", action="store_true", help="print the figures as JSON")
+    sim.set_defaults(_bench=lambda args: sim_bench.run(args.camera, progress=_progress))
 
 
 def _progress(line: str) -> None:

@@ -77,10 +77,19 @@ class CameraRig:
     def due(self, step: int) -> bool:
         return any(step % every == 0 for *_, every in self.cameras)
 
+    def render_now(self) -> list[Frame]:
+        """Frames of every camera now, due or not (to warm the renderer up)."""
+        return self._render(self.cameras)
+
     def render(self) -> list[Frame]:
         """Frames of the cameras due at the world's current step."""
         step = self.world.step
-        due = [c for c in self.cameras if step % c[3] == 0]
+        return self._render([c for c in self.cameras if step % c[3] == 0])
+
+    def _render(
+        self, due: list[tuple[Camera, sapien.render.RenderCameraComponent, CameraInfo, int]]
+    ) -> list[Frame]:
+        step = self.world.step
         if not due:
             return []
         self.world.sapien_scene.update_render()
