@@ -260,7 +260,7 @@ class Simulation:
             for d in self.pending
             if isinstance(d.when, OnSkill)
             and d.when.action == call.action
-            and d.when.status == status.value
+            and d.when.status is status
             and (not d.when.args or tuple(d.when.args) == tuple(call.args))
         ]
         return [self._apply(d) for d in fired]

@@ -51,7 +51,7 @@ def test_the_region_map_is_generated_from_the_scene() -> None:
         (
             "mass_kg = 0.25",
             "mass_kg = 0.25\nmas_kg = 1.0",
-            "unknown field `mas_kg` - at `$.objects[0]`",
+            "unknown field `mas_kg` - at `$.objects[0].mas_kg` (value: 1.0)",
         ),
         (
             'name = "cup1"',
