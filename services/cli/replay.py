@@ -1,67 +1,97 @@
-"""`refplan replay`: re-run a recording's decisions in-process and compare them."""
+"""`refplan replay`: re-decide a recorded run in-process and compare the plans.
+
+Everything the replay needs comes from the recording: the run's domain and problem from its
+metadata, the inputs from its messages (every part of a run whose recorder restarted).
+`--domain` / `--problem` replace the recorded files, to see what the same inputs would have
+decided in another world (or to replay a recording made before recordings carried them).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
-from services.pddl import PddlError, load_domain, load_problem
+from services.pddl import PddlError
 from services.recorder.errors import RecorderError
-from services.replay.decisions import Plan, describe, replay_decisions
+from services.replay.decisions import Plan, ReplayResult, describe, replay_decisions
+from services.replay.errors import ReplayError
 
 NAME = "replay"
-HELP = "feed a recording's inputs to fresh kb, planner and executor; compare their plans"
-REPO = Path(__file__).resolve().parents[2]
-HOUSEHOLD = REPO / "domains" / "household"
+HELP = (
+    "re-decide a recorded run: feed its inputs to fresh kb, planner and executor built from "
+    "what the recording says the run used; compare their plans"
+)
+EXIT_SAME, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("recording", type=Path, help="an MCAP file written by `refplan up`")
+    parser.epilog = (
+        "exit status: 0 same plans, 1 different, 2 the recording (or a file) cannot be "
+        "replayed.\nexample: refplan replay recordings/fixtures/fetch-cup-disturbed.mcap"
+    )
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.add_argument(
-        "--domain",
+        "recording",
         type=Path,
-        default=HOUSEHOLD / "domain.pddl",
-        help="the run's domain (default: %(default)s)",
+        metavar="FILE",
+        help="an MCAP file written by `refplan up` (any part of the run; all parts are read)",
+    )
+    parser.add_argument(
+        "--domain", type=Path, metavar="FILE", help="replay with this domain instead of the run's"
     )
     parser.add_argument(
         "--problem",
         type=Path,
-        default=HOUSEHOLD / "problems" / "fetch-cup.pddl",
-        help="the run's initial problem (default: %(default)s)",
+        metavar="FILE",
+        help="replay from this initial problem instead of the run's",
     )
-    parser.add_argument("--json", action="store_true", help="print the plans as JSON")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
     try:
-        problem = load_problem(args.problem, load_domain(args.domain))
-        result = replay_decisions(args.recording, problem)
-    except (PddlError, RecorderError, OSError) as error:
-        print(f"refplan replay: {error}")
-        return 2
-    if args.json:
+        files = _overrides(args)
+        names = {name: str(getattr(args, name)) for name in files}
+        result = replay_decisions(args.recording, files=files, file_names=names)
+    except (ReplayError, PddlError, RecorderError) as error:
+        print(f"refplan replay: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(json.dumps(_as_json(result)) if args.json else "\n".join(describe(result)))
+    return EXIT_SAME if result.same else EXIT_DIFFERENT
 
-        def plans(items: tuple[Plan, ...]) -> list[dict[str, object]]:
-            return [
-                {
-                    "goal_id": p.goal_id,
-                    "revision": p.revision,
-                    "steps": [[a, *args] for a, args in p.steps],
-                }
-                for p in items
-            ]
 
-        print(
-            json.dumps(
-                {
-                    "same": result.same,
-                    "inputs": result.inputs,
-                    "recorded": plans(result.recorded),
-                    "replayed": plans(result.replayed),
-                }
-            )
-        )
-    else:
-        print("\n".join(describe(result)))
-    return 0 if result.same else 1
+def _overrides(args: argparse.Namespace) -> dict[str, str]:
+    """The text of the files given on the command line."""
+    files: dict[str, str] = {}
+    for name in ("domain", "problem"):
+        path: Path | None = getattr(args, name)
+        if path is not None:
+            try:
+                files[name] = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as error:
+                reason = getattr(error, "strerror", None) or str(error)
+                raise ReplayError(f"--{name} {str(path)!r}: cannot read: {reason}") from None
+    return files
+
+
+def _plans(items: tuple[Plan, ...]) -> list[dict[str, object]]:
+    return [
+        {"goal_id": p.goal_id, "revision": p.revision, "steps": [[a, *x] for a, x in p.steps]}
+        for p in items
+    ]
+
+
+def _as_json(result: ReplayResult) -> dict[str, object]:
+    return {
+        "same": result.same,
+        "inputs": result.inputs,
+        "fed": dict(result.fed),
+        "services": list(result.services),
+        "recorded": _plans(result.recorded),
+        "replayed": _plans(result.replayed),
+        "replies_differ": list(result.replies_differ),
+        "diverged": list(result.diverged),
+        "unread": dict(result.unread),
+    }

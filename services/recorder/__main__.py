@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from services.recorder.errors import RecorderError
 from services.recorder.parts import next_part
 from services.recorder.provenance import metadata_records
 from services.recorder.service import (
@@ -105,6 +106,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="extra configuration to record in the file's metadata (repeatable)",
     )
+    parser.add_argument(
+        "--input",
+        type=_key_value,
+        action="append",
+        default=[],
+        metavar="NAME=FILE",
+        help="a file the run is decided from (domain, problem, vocabulary, stack, ...), "
+        "recorded in the metadata so that the run can be replayed (repeatable)",
+    )
     return parser
 
 
@@ -131,6 +141,7 @@ def config_from_args(args: argparse.Namespace, started_at: datetime.datetime) ->
         namespace=namespace(),
         started_at=started_at,
         config=config,
+        inputs={name: Path(file) for name, file in args.input},
     )
     return RecorderConfig(
         path=path,
@@ -146,7 +157,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is None and not args.name:
         parser.error("--name STACK is required unless --out FILE is given")
     # Provenance (git) is gathered here, before the bus opens: no fork after zenoh.open().
-    config = config_from_args(args, datetime.datetime.now(datetime.UTC))
+    try:
+        config = config_from_args(args, datetime.datetime.now(datetime.UTC))
+    except RecorderError as error:
+        print(f"recorder: {error}", file=sys.stderr)
+        return 2
     if config.path.exists():
         print(f"recorder: {config.path}: a recording of that name exists already", file=sys.stderr)
         return 2

@@ -1,13 +1,22 @@
-"""The metadata records a recording starts with: what ran, from which code, configured how.
+"""The metadata records a recording starts with: what ran, from which code, configured how,
+and the files the run was decided from.
 
 Each record is a flat `dict[str, str]` (MCAP metadata), written before the first message so
 a recording cut short by a crash still has it. The wall-clock start time appears here and
 nowhere else: it names the run for people and decides nothing.
+
+Run inputs (domain, problem, vocabulary, stack, later the scene) are one record each,
+`refplan.input.<name>`, with `path`, `sha256` and `size_bytes`, and the file's text in
+`content` when it is UTF-8 and at most `INLINE_LIMIT_BYTES`: then the recording alone is
+enough to re-decide the run on another machine. A larger or binary file is recorded by path
+and hash only; whoever replays it needs that file, and the hash says whether it is the same.
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime
+import hashlib
 import importlib.metadata
 import platform
 import re
@@ -15,9 +24,13 @@ import subprocess
 from collections.abc import Mapping
 from pathlib import Path
 
+from services.recorder.errors import RecorderError
+
 RUN_METADATA = "refplan.run"
 PACKAGES_METADATA = "refplan.packages"
 CONFIG_METADATA = "refplan.config"
+INPUT_METADATA_PREFIX = "refplan.input."
+INLINE_LIMIT_BYTES = 4 * 1024 * 1024
 
 PROJECT_DISTRIBUTION = "refplan"
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -87,6 +100,25 @@ def _run_record(
     }
 
 
+def input_record(path: Path) -> dict[str, str]:
+    """The metadata record of one run input: its absolute path, hash and size, and its text
+    if it is UTF-8 of at most `INLINE_LIMIT_BYTES`. Raises RecorderError naming the file if
+    it cannot be read."""
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise RecorderError(f"run input {str(path)!r}: cannot read: {error.strerror}") from None
+    record = {
+        "path": str(path.resolve()),
+        "sha256": hashlib.sha256(data).hexdigest(),
+        "size_bytes": str(len(data)),
+    }
+    if len(data) <= INLINE_LIMIT_BYTES:
+        with contextlib.suppress(UnicodeDecodeError):  # binary: path and hash only
+            record["content"] = data.decode("utf-8")
+    return record
+
+
 def metadata_records(
     *,
     run_id: str,
@@ -94,12 +126,17 @@ def metadata_records(
     namespace: str,
     started_at: datetime.datetime,
     config: Mapping[str, str],
+    inputs: Mapping[str, Path] | None = None,
 ) -> dict[str, dict[str, str]]:
-    """Every metadata record of a run, by record name."""
-    return {
+    """Every metadata record of a run, by record name; `inputs` are the run's files by
+    input name (`domain`, `problem`, `vocabulary`, `stack`, ...)."""
+    records = {
         RUN_METADATA: _run_record(
             run_id=run_id, stack=stack, namespace=namespace, started_at=started_at
         ),
         PACKAGES_METADATA: package_versions(),
         CONFIG_METADATA: dict(config),
     }
+    for name, path in (inputs or {}).items():
+        records[INPUT_METADATA_PREFIX + name] = input_record(path)
+    return records

@@ -1,188 +1,194 @@
-"""Decision replay: run kb, planner and executor in-process on a recording's inputs and
-check that they decide what they decided in the recorded run.
+"""Decision replay: rebuild the registered decision services in-process from what the
+recording says the run was decided from, feed them the recording's inputs, and check that
+they decide what they decided in the recorded run.
 
-The inputs are what the decision services received from outside themselves:
-- goal submissions (the executor's recorded `rpc/executor` exchanges),
-- skill events (`sim/skill/events`) and the kb updates the robot side sent (the kb's
-  recorded `rpc/kb` exchanges for `kb/update`),
-- the robot's answers to skill calls (the skill server's recorded exchanges).
-They are fed in recorded order, each only once everything the previous one caused has
-been handled (`MemoryNetwork.settle`), to fresh in-process services over the in-memory
-bus; the planner runs Fast Downward again. The plans the replayed executor starts are
-compared with the recorded ones, step for step.
+Rules:
+- What to rebuild and what to feed it is the services' own registrations (`registry`);
+  the run's domain, problem, ... come from the recording's metadata (`inputs`), or from
+  the caller to replay the run in another world.
+- Inputs are fed in recorded order, each only once everything the previous one caused has
+  been handled (`MemoryNetwork.settle`), over the in-memory bus; the planner runs Fast
+  Downward again. Requests to services that are not rebuilt (the robot) get their recorded
+  replies (`answers`).
+- The replay is the same when the executor starts the same plans, step for step, every fed
+  request is answered as it was (accepted or refused), and no request went unanswered by
+  the recording.
 """
 
 from __future__ import annotations
 
+import collections
 import threading
-from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
-import msgspec
-
-from schemas.catalogue import split_key
-from schemas.errors import ErrorCode
-from schemas.execution import (
-    EXECUTOR_EVENTS,
-    EXECUTOR_GOAL,
-    ExecutionEvent,
-    PlanStarted,
-    SubmitGoal,
-)
-from schemas.rpc import Exchange
-from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillAccepted, SkillCall, SkillEvent
-from schemas.world import KB_UPDATE, StateUpdate
-from services.executor.service import ExecutorService
-from services.kb.knowledge import KnowledgeBase
-from services.kb.service import KbService
-from services.pddl import Problem
-from services.planner.planning import Planner
-from services.planner.service import PlannerService
-from services.recorder.recovery import RecordingScan
-from services.runtime.bus import ServiceError
-from services.runtime.codec import convert
+from schemas.base import DEFAULT_NAMESPACE, Topic
+from schemas.execution import EXECUTOR_EVENTS, ExecutionEvent
+from services.pddl import Problem, parse_domain, parse_problem, write_domain, write_problem
+from services.recorder.provenance import RUN_METADATA
+from services.replay.errors import ReplayError
+from services.replay.inputs import recorded_names, require, run_files
+from services.replay.registry import Registration, answered_topics, discover, fed_topics
+from services.replay.run import read_run
+from services.replay.traffic import Input, Plan, Traffic, plan_of, sort_traffic
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 
+__all__ = ["Plan", "ReplayResult", "describe", "replay_decisions"]
 
-@dataclass(frozen=True)
-class Plan:
-    goal_id: str
-    revision: int
-    steps: tuple[tuple[str, tuple[str, ...]], ...]
-
-    def __str__(self) -> str:
-        steps = ", ".join(f"({a} {' '.join(args)})" for a, args in self.steps)
-        return f"{self.goal_id}@{self.revision}: {steps}"
+SETTLE_TIMEOUT_S = 300.0  # one input's consequences, Fast Downward included
+REQUEST_TIMEOUT_S = 120.0
+FEEDER = "replay"
+RECORDED = "recorded"  # the stand-in for services that are not rebuilt
+SHOWN_DIVERGED = 3
 
 
 @dataclass(frozen=True)
 class ReplayResult:
     recorded: tuple[Plan, ...]
     replayed: tuple[Plan, ...]
-    inputs: int
+    fed: Mapping[str, int]  # inputs fed, by topic path
+    replies_differ: tuple[str, ...] = ()  # fed requests answered otherwise than recorded
+    diverged: tuple[str, ...] = ()  # requests the recording has no reply for
+    unread: Mapping[str, int] = field(default_factory=dict)  # not inputs, by reason
+    services: tuple[str, ...] = ()  # rebuilt in-process
+
+    @property
+    def inputs(self) -> int:
+        return sum(self.fed.values())
 
     @property
     def same(self) -> bool:
-        return self.recorded == self.replayed
+        return self.recorded == self.replayed and not self.replies_differ and not self.diverged
 
 
-@dataclass(frozen=True)
-class _Input:
-    kind: str  # "goal" | "update" | "event"
-    payload: object
+def replay_decisions(
+    recording: Path,
+    problem: Problem | None = None,
+    *,
+    files: Mapping[str, str] | None = None,
+    file_names: Mapping[str, str] | None = None,
+) -> ReplayResult:
+    """Replay the run `recording` belongs to (every part). Its domain and problem come from
+    the recording, unless `problem` (and its domain) or `files` (input name -> text, named
+    in errors by `file_names`) replace them. Raises ReplayError with one line if the
+    recording cannot be replayed, PddlError (file:line) if its domain or problem do not
+    parse."""
+    run = read_run(recording)
+    if not run.metadata:
+        raise ReplayError(f"{recording}: the recording has no metadata (not written by refplan?)")
+    inputs = run_files(run.metadata, recording)
+    inputs.update(files or {})
+    if problem is not None:
+        inputs["domain"] = write_domain(problem.domain)
+        inputs["problem"] = write_problem(problem)
+    registrations = discover()
+    for registration in registrations:
+        require(inputs, registration.needs, registration.service, recording)
+    _check_planning_files(inputs, {**recorded_names(run.metadata), **(file_names or {})})
+    namespace = run.metadata.get(RUN_METADATA, {}).get("namespace") or DEFAULT_NAMESPACE
+    traffic = sort_traffic(run.messages, fed_topics(registrations), answered_topics(registrations))
+    return _replay(registrations, inputs, traffic, namespace)
 
 
-def _plan_of(event: ExecutionEvent) -> Plan | None:
-    if not isinstance(event.event, PlanStarted):
-        return None
-    steps = tuple((s.action, tuple(s.args)) for s in event.event.steps)
-    return Plan(event.goal_id, event.event.revision, steps)
+def _check_planning_files(inputs: Mapping[str, str], names: Mapping[str, str]) -> None:
+    """Parse the domain and problem once here, so that an error names their file."""
+    if "domain" in inputs:
+        domain = parse_domain(inputs["domain"], names.get("domain", "domain"))
+        if "problem" in inputs:
+            parse_problem(inputs["problem"], domain, names.get("problem", "problem"))
 
 
-class _Recording:
-    """The parts of a recording that replay needs, in recorded order."""
-
-    def __init__(self, path: Path) -> None:
-        self.inputs: list[_Input] = []
-        self.skill_replies: dict[str, Exchange] = {}
-        self.plans: list[Plan] = []
-        for topic, data in _messages(path):
-            match topic:
-                case "executor/events":
-                    plan = _plan_of(msgspec.json.decode(data, type=ExecutionEvent))
-                    if plan is not None:
-                        self.plans.append(plan)
-                case "sim/skill/events":
-                    self.inputs.append(_Input("event", msgspec.json.decode(data, type=SkillEvent)))
-                case _ if topic.startswith("rpc/"):
-                    self._exchange(msgspec.json.decode(data, type=Exchange))
-
-    def _exchange(self, exchange: Exchange) -> None:
-        split = split_key(exchange.key)
-        path = split[1] if split else ""
-        if path == "executor/goal" and exchange.ok:
-            request = convert(exchange.request, SubmitGoal | _Other)
-            if isinstance(request, SubmitGoal):
-                self.inputs.append(_Input("goal", request))
-        elif path == "kb/update" and exchange.request is not None:
-            self.inputs.append(_Input("update", msgspec.convert(exchange.request, StateUpdate)))
-        elif path == "sim/skill" and isinstance(exchange.request, dict):
-            self.skill_replies[str(exchange.request.get("skill_id", ""))] = exchange
-
-
-class _Other(msgspec.Struct, tag=True, tag_field="type"):
-    """Any other executor request (a cancel): not replayed."""
-
-
-def _messages(path: Path) -> Iterator[tuple[str, bytes]]:
-    scan = RecordingScan(path)
-    ordered = sorted(enumerate(scan.messages()), key=lambda m: (m[1].log_time_ns, m[0]))
-    for _, message in ordered:
-        split = split_key(message.channel.topic)
-        if split is not None and message.channel.message_encoding == "json":
-            yield split[1], message.data
-
-
-def replay_decisions(recording: Path, problem: Problem) -> ReplayResult:
-    """Replay `recording`'s inputs into fresh kb, planner and executor for `problem`."""
-    recorded = _Recording(recording)
+def _replay(
+    registrations: tuple[Registration, ...],
+    inputs: Mapping[str, str],
+    traffic: Traffic,
+    namespace: str,
+) -> ReplayResult:
     network = MemoryNetwork()
-    buses = {
-        name: MemoryBus(network, service=name)
-        for name in ("kb", "planner", "executor", "skills", "replay")
-    }
+    buses: list[MemoryBus] = []
+
+    def bus(service: str) -> MemoryBus:
+        buses.append(MemoryBus(network, namespace=namespace, service=service))
+        return buses[-1]
+
     replayed: list[Plan] = []
     lock = threading.Lock()
 
     def on_event(event: ExecutionEvent, _key: str) -> None:
-        plan = _plan_of(event)
+        plan = plan_of(event)
         if plan is not None:
             with lock:
                 replayed.append(plan)
 
-    def on_skill_call(call: SkillCall, _key: str) -> SkillAccepted:
-        exchange = recorded.skill_replies.get(call.skill_id)
-        if exchange is None:
-            raise ServiceError(
-                ErrorCode.INVALID,
-                f"replay diverged: skill {call.skill_id!r} was never called in the recording",
-            )
-        if not exchange.ok:
-            raise ServiceError(ErrorCode(exchange.reply["code"]), exchange.reply["detail"])
-        return msgspec.convert(exchange.reply, SkillAccepted)
-
+    fed: collections.Counter[str] = collections.Counter()
+    differ: list[str] = []
     try:
-        KbService(buses["kb"], KnowledgeBase(problem.domain, problem)).start()
-        PlannerService(buses["planner"], Planner(problem)).start()
-        executor = ExecutorService(buses["executor"], problem)
-        executor.start()
-        buses["skills"].serve(SIM_SKILL, on_skill_call)
-        feeder = buses["replay"]
+        feeder = bus(FEEDER)
         feeder.subscribe(EXECUTOR_EVENTS, on_event)
-        network.settle()
-        for item in recorded.inputs:
-            _feed(feeder, item)
-            network.settle(timeout_s=120)
+        _stand_in(bus(RECORDED), answered_topics(registrations), traffic)
+        for registration in registrations:
+            registration.build(bus(registration.service), inputs)
+            _settle(network, f"building the {registration.service}")
+        for number, item in enumerate(traffic.inputs, 1):
+            if not _feed(feeder, item):
+                differ.append(f"input {number} ({item.topic.path}): {_verdict(item)}")
+            fed[item.topic.path] += 1
+            _settle(network, f"input {number} ({item.topic.path})")
     finally:
-        for bus in buses.values():
-            bus.close()
-    return ReplayResult(tuple(recorded.plans), tuple(replayed), len(recorded.inputs))
+        for each in reversed(buses):
+            each.close()
+    return ReplayResult(
+        recorded=tuple(traffic.plans),
+        replayed=tuple(replayed),
+        fed=dict(fed),
+        replies_differ=tuple(differ),
+        diverged=tuple(traffic.answers.diverged),
+        unread=dict(traffic.unread),
+        services=tuple(r.service for r in registrations),
+    )
 
 
-def _feed(feeder: MemoryBus, item: _Input) -> None:
-    match item.payload:
-        case SubmitGoal() as request:
-            feeder.request(EXECUTOR_GOAL, request, timeout_s=60)
-        case StateUpdate() as update:
-            feeder.request(KB_UPDATE, update, timeout_s=60)
-        case SkillEvent() as event:
-            feeder.publish(SIM_SKILL_EVENTS, event)
+def _stand_in(bus: MemoryBus, answered: dict[str, Topic], traffic: Traffic) -> None:
+    for path, topic in answered.items():
+        bus.serve_raw(bus.key(topic), _answerer(path, traffic))
+
+
+def _answerer(path: str, traffic: Traffic) -> Callable[[str, bytes], tuple[bool, bytes]]:
+    def answer(key: str, payload: bytes) -> tuple[bool, bytes]:
+        return traffic.answers.answer(path, key, payload)
+
+    return answer
+
+
+def _feed(feeder: MemoryBus, item: Input) -> bool:
+    """Feed one input; False if a request was answered otherwise than recorded."""
+    if not item.request:
+        feeder.put_raw(item.key, item.payload)
+        return True
+    answer = feeder.request_raw(item.key, item.payload, REQUEST_TIMEOUT_S)
+    ok = answer is not None and answer[0]
+    return ok == item.recorded_ok
+
+
+def _verdict(item: Input) -> str:
+    recorded = "accepted" if item.recorded_ok else "refused"
+    replayed = "refused" if item.recorded_ok else "accepted"
+    return f"{recorded} in the recording, {replayed} in replay"
+
+
+def _settle(network: MemoryNetwork, after: str) -> None:
+    try:
+        network.settle(timeout_s=SETTLE_TIMEOUT_S)
+    except TimeoutError as error:
+        raise ReplayError(f"replay stalled after {after}: {error}") from None
 
 
 def describe(result: ReplayResult) -> Iterable[str]:
+    fed = ", ".join(f"{path} {count}" for path, count in sorted(result.fed.items()))
     yield (
-        f"{result.inputs} inputs replayed; {len(result.recorded)} plans recorded, "
+        f"{result.inputs} inputs replayed ({fed or 'none'}) into "
+        f"{', '.join(result.services)}; {len(result.recorded)} plans recorded, "
         f"{len(result.replayed)} replayed: {'same' if result.same else 'DIFFERENT'}"
     )
     for index in range(max(len(result.recorded), len(result.replayed))):
@@ -192,3 +198,11 @@ def describe(result: ReplayResult) -> Iterable[str]:
         yield f"  {mark} recorded {old}"
         if old != new:
             yield f"    replayed {new}"
+    for line in result.replies_differ:
+        yield f"  ≠ {line}"
+    for identity in result.diverged[:SHOWN_DIVERGED]:
+        yield f"  ≠ asked, but never asked in the recording: {identity}"
+    if len(result.diverged) > SHOWN_DIVERGED:
+        yield f"  ≠ ... and {len(result.diverged) - SHOWN_DIVERGED} more requests"
+    for reason, count in sorted(result.unread.items()):
+        yield f"  (not an input: {count} x {reason})"

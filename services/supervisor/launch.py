@@ -49,6 +49,7 @@ def run_up(
         "root": str(REPO_ROOT),
         "recordings": str(recordings),
         "stack": stack.name,
+        "stack_file": str(stack_path.resolve()),  # the recorder keeps it with the run
         "run_id": run_id,
     }
     commands = commands_of(stack, values)

@@ -12,8 +12,9 @@ A stack is TOML (`deploy/stacks/<name>.toml`):
     after = ["recorder"]
 
 Placeholders in commands: `{python}` (this interpreter), `{root}` (the repository),
-`{recordings}`, `{stack}`, `{run_id}`. Unknown keys, unknown dependencies, duplicate names
-and dependency cycles are errors that name the file and the value.
+`{recordings}`, `{stack}`, `{stack_file}` (this file), `{run_id}`. Unknown keys, unknown
+dependencies, duplicate names and dependency cycles are errors that name the file and the
+value.
 """
 
 from __future__ import annotations

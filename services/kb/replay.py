@@ -1,0 +1,28 @@
+"""What decision replay feeds the kb, and how it builds one in-process
+(the convention is in `services.replay.registry`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from schemas.base import Topic
+from schemas.perception import PERCEPTION_OBJECTS
+from schemas.skills import SIM_SKILL_EVENTS
+from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
+from services.kb.knowledge import KnowledgeBase
+from services.kb.service import KbService
+from services.pddl import parse_domain, parse_problem
+from services.runtime.bus import Bus
+
+SERVICE = "kb"
+CONSUMES: tuple[Topic, ...] = (KB_UPDATE, KB_QUERY, SIM_SKILL_EVENTS, PERCEPTION_OBJECTS)
+PRODUCES: tuple[Topic, ...] = (KB_DELTA, KB_STATE)
+NEEDS = ("domain", "problem")
+AFTER: tuple[str, ...] = ()
+
+
+def build(bus: Bus, files: Mapping[str, str]) -> None:
+    """A kb of the run's initial problem, without journal (replay starts from revision 0)."""
+    domain = parse_domain(files["domain"], "<recorded domain>")
+    problem = parse_problem(files["problem"], domain, "<recorded problem>")
+    KbService(bus, KnowledgeBase(domain, problem)).start()
