@@ -1,5 +1,7 @@
 """Stand-ins for the services replay does not rebuild: each request a rebuilt service asks
-them is answered with the reply recorded for the same request.
+them is answered with the reply recorded for the same request, after publishing what the
+service published while answering it in the recording (`Reply.published`: the skill server
+publishes a skill's start as it accepts the call, its end as it accepts a cancel).
 
 "The same request" is the same key path and the same JSON apart from `stamp_ns`; identical
 requests are answered in recorded order. A request never asked in the recording means the
@@ -11,6 +13,8 @@ from __future__ import annotations
 import collections
 import json
 import threading
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import msgspec
 
@@ -19,6 +23,21 @@ from schemas.rpc import Exchange
 from services.runtime.codec import encode
 
 Answer = tuple[bool, bytes]
+Publish = Callable[[str, bytes], None]
+
+
+@dataclass(frozen=True)
+class Published:
+    path: str  # the topic's
+    key: str
+    payload: bytes
+
+
+@dataclass(frozen=True)
+class Reply:
+    ok: bool
+    payload: bytes
+    published: tuple[Published, ...] = ()  # in recorded order
 
 
 def request_identity(path: str, request: object, request_bytes: bytes) -> str:
@@ -34,17 +53,19 @@ class RecordedAnswers:
     """Recorded replies by request; `answer` is safe to call from any dispatcher."""
 
     def __init__(self) -> None:
-        self._replies: dict[str, collections.deque[Answer]] = collections.defaultdict(
+        self._replies: dict[str, collections.deque[Reply]] = collections.defaultdict(
             collections.deque
         )
         self._lock = threading.Lock()
         self.diverged: list[str] = []  # requests with no recorded reply left
+        self.published: collections.Counter[str] = collections.Counter()  # by topic path
 
-    def add(self, path: str, exchange: Exchange) -> None:
+    def add(self, path: str, exchange: Exchange, published: tuple[Published, ...] = ()) -> None:
         identity = request_identity(path, exchange.request, exchange.request_bytes)
-        self._replies[identity].append((exchange.ok, msgspec.json.encode(exchange.reply)))
+        reply = Reply(exchange.ok, msgspec.json.encode(exchange.reply), published)
+        self._replies[identity].append(reply)
 
-    def answer(self, path: str, key: str, payload: bytes) -> Answer:
+    def answer(self, path: str, key: str, payload: bytes, publish: Publish) -> Answer:
         try:
             request: object = msgspec.json.decode(payload)
         except msgspec.DecodeError:
@@ -52,8 +73,14 @@ class RecordedAnswers:
         identity = request_identity(path, request, payload if request is None else b"")
         with self._lock:
             replies = self._replies.get(identity)
-            if replies:
-                return replies.popleft()
-            self.diverged.append(identity)
+            reply = replies.popleft() if replies else None
+            if reply is None:
+                self.diverged.append(identity)
+        if reply is not None:
+            for message in reply.published:
+                publish(message.key, message.payload)
+                with self._lock:
+                    self.published[message.path] += 1
+            return reply.ok, reply.payload
         detail = f"replay diverged: this request was not asked in the recording: {identity}"
         return False, encode(ErrorReply(code=ErrorCode.INVALID, detail=detail, key=key))

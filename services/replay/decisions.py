@@ -87,7 +87,10 @@ def replay_decisions(
         require(inputs, registration.needs, registration.service, recording)
     _check_planning_files(inputs, {**recorded_names(run.metadata), **(file_names or {})})
     namespace = run.metadata.get(RUN_METADATA, {}).get("namespace") or DEFAULT_NAMESPACE
-    traffic = sort_traffic(run.messages, fed_topics(registrations), answered_topics(registrations))
+    outputs = frozenset(t.path for r in registrations for t in r.produces)
+    traffic = sort_traffic(
+        run.messages, fed_topics(registrations), answered_topics(registrations), outputs
+    )
     return _replay(registrations, inputs, traffic, namespace)
 
 
@@ -141,7 +144,7 @@ def _replay(
     return ReplayResult(
         recorded=tuple(traffic.plans),
         replayed=tuple(replayed),
-        fed=dict(fed),
+        fed=dict(fed + traffic.answers.published),
         replies_differ=tuple(differ),
         diverged=tuple(traffic.answers.diverged),
         unread=dict(traffic.unread),
@@ -151,12 +154,14 @@ def _replay(
 
 def _stand_in(bus: MemoryBus, answered: dict[str, Topic], traffic: Traffic) -> None:
     for path, topic in answered.items():
-        bus.serve_raw(bus.key(topic), _answerer(path, traffic))
+        bus.serve_raw(bus.key(topic), _answerer(path, traffic, bus))
 
 
-def _answerer(path: str, traffic: Traffic) -> Callable[[str, bytes], tuple[bool, bytes]]:
+def _answerer(
+    path: str, traffic: Traffic, bus: MemoryBus
+) -> Callable[[str, bytes], tuple[bool, bytes]]:
     def answer(key: str, payload: bytes) -> tuple[bool, bytes]:
-        return traffic.answers.answer(path, key, payload)
+        return traffic.answers.answer(path, key, payload, bus.put_raw)
 
     return answer
 

@@ -5,6 +5,13 @@ Requests are recorded as the exchanges their server mirrored on `rpc/<service>`;
 as the bytes it was sent (a malformed request too: replay must reject it again). Published
 inputs are fed as recorded. Anything on a key the catalogue does not know, or an exchange that
 does not decode, is not an input; it is counted in `unread` with the reason.
+
+A server mirrors an exchange after answering, so what it published while answering comes
+before it. For a request a rebuilt service asks a stand-in, those publications are the
+published inputs recorded right before the stand-in's exchange, back to the previous
+exchange or output of a rebuilt service (clock ticks and logs in between do not count): the
+stand-in publishes them as it answers, not the feeder before the request is even asked (a
+skill's "failed: cancelled" must follow the executor's cancel, as it did).
 """
 
 from __future__ import annotations
@@ -19,7 +26,7 @@ from schemas.catalogue import split_key, topic_for_key
 from schemas.execution import EXECUTOR_EVENTS, PlanStarted
 from schemas.rpc import RPC_EXCHANGE, Exchange
 from services.recorder.recovery import RecordedMessage
-from services.replay.answers import RecordedAnswers
+from services.replay.answers import Published, RecordedAnswers
 from services.runtime.codec import DecodeError, decode
 
 
@@ -64,21 +71,31 @@ class Traffic:
 
 
 def sort_traffic(
-    messages: tuple[RecordedMessage, ...], fed: dict[str, Topic], answered: dict[str, Topic]
+    messages: tuple[RecordedMessage, ...],
+    fed: dict[str, Topic],
+    answered: dict[str, Topic],
+    outputs: frozenset[str],
 ) -> Traffic:
     """Sort `messages` (in replay order) into inputs of the `fed` topics, replies of the
-    `answered` queryables and recorded plans; topics are keyed by path."""
+    `answered` queryables (with what their server published while answering) and recorded
+    plans. Topics are keyed by path; `outputs` are those the rebuilt services publish."""
     traffic = Traffic()
+    since_boundary = 0  # inputs published since the last exchange or rebuilt service output
     for message in messages:
         key = message.channel.topic
         topic = topic_for_key(key)
         if topic is None:
             traffic.unread["key outside the catalogue"] += 1
-        elif topic.path == RPC_EXCHANGE.path:
-            _exchange(traffic, message, fed, answered)
+            continue
+        if topic.path == RPC_EXCHANGE.path:
+            _exchange(traffic, message, fed, answered, since_boundary)
+            since_boundary = 0
         elif topic.path in fed and topic.kind is Kind.PUB:
             traffic.inputs.append(Input(topic, key, message.data))
-        elif topic.path == EXECUTOR_EVENTS.path:
+            since_boundary += 1
+        elif topic.path in outputs:
+            since_boundary = 0
+        if topic.path == EXECUTOR_EVENTS.path:
             try:
                 plan = plan_of(decode(message.data, EXECUTOR_EVENTS.type))
             except DecodeError:
@@ -94,6 +111,7 @@ def _exchange(
     message: RecordedMessage,
     fed: dict[str, Topic],
     answered: dict[str, Topic],
+    published_before: int,
 ) -> None:
     try:
         exchange = decode(message.data, Exchange)
@@ -112,4 +130,10 @@ def _exchange(
         )
         traffic.inputs.append(Input(topic, exchange.key, payload, True, exchange.ok))
     elif topic.path in answered:
-        traffic.answers.add(topic.path, exchange)
+        published = traffic.inputs[len(traffic.inputs) - published_before :]
+        del traffic.inputs[len(traffic.inputs) - published_before :]
+        traffic.answers.add(
+            topic.path,
+            exchange,
+            tuple(Published(i.topic.path, i.key, i.payload) for i in published),
+        )
