@@ -62,14 +62,17 @@ def test_a_bad_problem_file_is_named_with_its_line(tmp_path: Path) -> None:
 
 
 def test_another_world_says_different_without_a_traceback(tmp_path: Path) -> None:
-    """Before: with a generated problem as --problem, the kb refused a recorded update and
-    replay died with a traceback."""
-    problem = tmp_path / "h40.pddl"
-    problem.write_text(household.generate(40, 5).to_pddl())
+    """Before: in a generated household without the recorded goal's cup, the executor
+    refused the recorded goal and replay died with a `RequestError` traceback."""
+    problem = tmp_path / "h2.pddl"
+    problem.write_text(household.generate(2, 5).to_pddl())
+    assert "cup1" not in problem.read_text()
     done = replay(str(FIXTURE), "--problem", str(problem))
     assert done.returncode == 1, done.stdout + done.stderr
     assert "Traceback" not in done.stderr + done.stdout
-    assert "DIFFERENT" in done.stdout.splitlines()[0]
+    lines = done.stdout.splitlines()
+    assert "DIFFERENT" in lines[0]
+    assert "input 1 (executor/goal): accepted in the recording, refused in replay" in done.stdout
 
 
 def test_same_plans_exit_zero() -> None:
