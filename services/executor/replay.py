@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 from schemas.base import Topic
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL
@@ -15,8 +16,14 @@ from services.pddl import parse_domain, parse_problem
 from services.runtime.bus import Bus
 
 SERVICE = "executor"
-CONSUMES: tuple[Topic, ...] = (EXECUTOR_GOAL, SIM_SKILL_EVENTS, KB_DELTA)
-PRODUCES: tuple[Topic, ...] = (EXECUTOR_EVENTS, PLANNER_PLAN, SIM_SKILL, SIM_SKILL_CANCEL, KB_QUERY)
+CONSUMES: tuple[Topic[Any, Any], ...] = (EXECUTOR_GOAL, SIM_SKILL_EVENTS, KB_DELTA)
+PRODUCES: tuple[Topic[Any, Any], ...] = (
+    EXECUTOR_EVENTS,
+    PLANNER_PLAN,
+    SIM_SKILL,
+    SIM_SKILL_CANCEL,
+    KB_QUERY,
+)
 NEEDS = ("domain", "problem")
 AFTER = ("kb", "planner")
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 from schemas.base import Topic
 from schemas.perception import PERCEPTION_OBJECTS
@@ -15,8 +16,8 @@ from services.pddl import parse_domain, parse_problem
 from services.runtime.bus import Bus
 
 SERVICE = "kb"
-CONSUMES: tuple[Topic, ...] = (KB_UPDATE, KB_QUERY, SIM_SKILL_EVENTS, PERCEPTION_OBJECTS)
-PRODUCES: tuple[Topic, ...] = (KB_DELTA, KB_STATE)
+CONSUMES: tuple[Topic[Any, Any], ...] = (KB_UPDATE, KB_QUERY, SIM_SKILL_EVENTS, PERCEPTION_OBJECTS)
+PRODUCES: tuple[Topic[Any, Any], ...] = (KB_DELTA, KB_STATE)
 NEEDS = ("domain", "problem")
 AFTER: tuple[str, ...] = ()
 

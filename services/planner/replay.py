@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 from schemas.base import Topic
 from schemas.plans import PLANNER_PLAN
@@ -14,8 +15,8 @@ from services.planner.service import PlannerService
 from services.runtime.bus import Bus
 
 SERVICE = "planner"
-CONSUMES: tuple[Topic, ...] = (PLANNER_PLAN, KB_STATE)
-PRODUCES: tuple[Topic, ...] = (KB_QUERY,)
+CONSUMES: tuple[Topic[Any, Any], ...] = (PLANNER_PLAN, KB_STATE)
+PRODUCES: tuple[Topic[Any, Any], ...] = (KB_QUERY,)
 NEEDS = ("domain", "problem")
 AFTER = ("kb",)
 

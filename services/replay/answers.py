@@ -3,24 +3,27 @@ them is answered with the reply recorded for the same request, after publishing 
 service published while answering it in the recording (`Reply.published`: the skill server
 publishes a skill's start as it accepts the call, its end as it accepts a cancel).
 
-"The same request" is the same key path and the same JSON apart from `stamp_ns`; identical
-requests are answered in recorded order. A request never asked in the recording means the
+"The same request" is the same key path and the same request once decoded as the topic's
+type (so a field added since the recording, at its default, still matches), `stamp_ns`
+aside; identical requests are answered in recorded order. A request never asked in the recording means the
 replay diverged: it is answered INVALID, saying so, and counted.
 """
 
 from __future__ import annotations
 
 import collections
+import contextlib
 import json
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import msgspec
 
 from schemas.errors import ErrorCode, ErrorReply
 from schemas.rpc import Exchange
-from services.runtime.codec import encode
+from services.runtime.codec import DecodeError, decode, encode
 
 Answer = tuple[bool, bytes]
 Publish = Callable[[str, bytes], None]
@@ -40,19 +43,26 @@ class Reply:
     published: tuple[Published, ...] = ()  # in recorded order
 
 
-def request_identity(path: str, request: object, request_bytes: bytes) -> str:
-    """The key path and the request's JSON without its stamp (or its bytes, if not JSON)."""
-    if isinstance(request, dict):
-        request = {k: v for k, v in request.items() if k != "stamp_ns"}
+def request_identity(
+    path: str, request: object, request_bytes: bytes, request_type: Any = None
+) -> str:
+    """The key path and the request as `request_type` (as recorded if it is not one),
+    without its stamp; its bytes if it is not JSON."""
     if request is None and request_bytes:
         return f"{path} bytes:{request_bytes.hex()}"
+    if request_type is not None:
+        with contextlib.suppress(DecodeError):
+            request = msgspec.to_builtins(decode(msgspec.json.encode(request), request_type))
+    if isinstance(request, dict):
+        request = {k: v for k, v in request.items() if k != "stamp_ns"}
     return f"{path} {json.dumps(request, sort_keys=True)}"
 
 
 class RecordedAnswers:
     """Recorded replies by request; `answer` is safe to call from any dispatcher."""
 
-    def __init__(self) -> None:
+    def __init__(self, request_types: Mapping[str, Any] | None = None) -> None:
+        self.request_types = dict(request_types or {})  # by topic path
         self._replies: dict[str, collections.deque[Reply]] = collections.defaultdict(
             collections.deque
         )
@@ -61,7 +71,9 @@ class RecordedAnswers:
         self.published: collections.Counter[str] = collections.Counter()  # by topic path
 
     def add(self, path: str, exchange: Exchange, published: tuple[Published, ...] = ()) -> None:
-        identity = request_identity(path, exchange.request, exchange.request_bytes)
+        identity = request_identity(
+            path, exchange.request, exchange.request_bytes, self.request_types.get(path)
+        )
         reply = Reply(exchange.ok, msgspec.json.encode(exchange.reply), published)
         self._replies[identity].append(reply)
 
@@ -70,7 +82,9 @@ class RecordedAnswers:
             request: object = msgspec.json.decode(payload)
         except msgspec.DecodeError:
             request = None
-        identity = request_identity(path, request, payload if request is None else b"")
+        identity = request_identity(
+            path, request, payload if request is None else b"", self.request_types.get(path)
+        )
         with self._lock:
             replies = self._replies.get(identity)
             reply = replies.popleft() if replies else None

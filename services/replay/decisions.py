@@ -22,6 +22,7 @@ import threading
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.execution import EXECUTOR_EVENTS, ExecutionEvent
@@ -152,7 +153,7 @@ def _replay(
     )
 
 
-def _stand_in(bus: MemoryBus, answered: dict[str, Topic], traffic: Traffic) -> None:
+def _stand_in(bus: MemoryBus, answered: dict[str, Topic[Any, Any]], traffic: Traffic) -> None:
     for path, topic in answered.items():
         bus.serve_raw(bus.key(topic), _answerer(path, traffic, bus))
 

@@ -3,8 +3,8 @@
 A service takes part in replay by having a module `services/<package>/replay.py` with:
 
     SERVICE: str                   # its name on the bus
-    CONSUMES: tuple[Topic, ...]    # what it takes in: topics it subscribes, queryables it serves
-    PRODUCES: tuple[Topic, ...]    # what it puts out: topics it publishes, queryables it asks
+    CONSUMES: tuple[Topic[Any, Any], ...]    # what it takes in: topics it subscribes, queryables it serves
+    PRODUCES: tuple[Topic[Any, Any], ...]    # what it puts out: topics it publishes, queryables it asks
     NEEDS: tuple[str, ...]         # the run inputs it is built from (domain, problem, ...)
     AFTER: tuple[str, ...]         # services to build before it (if they are replayed)
     def build(bus: Bus, files: Mapping[str, str]) -> None
@@ -25,6 +25,7 @@ import pkgutil
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import ModuleType
+from typing import Any
 
 import services
 from schemas.base import Kind, Topic
@@ -38,8 +39,8 @@ Build = Callable[[Bus, Mapping[str, str]], None]
 @dataclass(frozen=True)
 class Registration:
     service: str
-    consumes: tuple[Topic, ...]
-    produces: tuple[Topic, ...]
+    consumes: tuple[Topic[Any, Any], ...]
+    produces: tuple[Topic[Any, Any], ...]
     needs: tuple[str, ...]
     after: tuple[str, ...]
     build: Build
@@ -69,7 +70,7 @@ def registration_of(module: ModuleType) -> Registration:
             raise ReplayError(f"{module.__name__}: {name} must be {kind}, got {value!r}")
         return value
 
-    def topics(name: str) -> tuple[Topic, ...]:
+    def topics(name: str) -> tuple[Topic[Any, Any], ...]:
         value = attribute(name, _tuple_of(Topic), "a tuple of schemas Topics")
         return value  # type: ignore[return-value]
 
@@ -112,14 +113,14 @@ def build_order(registrations: list[Registration]) -> tuple[Registration, ...]:
     return tuple(placed)
 
 
-def fed_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic]:
+def fed_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[Any, Any]]:
     """Topics (by path) whose recorded messages replay feeds: consumed by a rebuilt service,
     produced by none."""
     produced = {t.path for r in registrations for t in r.produces}
     return {t.path: t for r in registrations for t in r.consumes if t.path not in produced}
 
 
-def answered_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic]:
+def answered_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[Any, Any]]:
     """Queryables (by path) a rebuilt service asks and none serves: replay answers them with
     the recorded replies."""
     served = {t.path for r in registrations for t in r.consumes}

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import collections
 from dataclasses import dataclass, field
+from typing import Any
 
 import msgspec
 
@@ -55,7 +56,7 @@ class Input:
     """One recorded input: published on `key`, or (`request`) asked of the server of `key`,
     which replied `ok` in the recording."""
 
-    topic: Topic
+    topic: Topic[Any, Any]
     key: str
     payload: bytes
     request: bool = False
@@ -72,14 +73,14 @@ class Traffic:
 
 def sort_traffic(
     messages: tuple[RecordedMessage, ...],
-    fed: dict[str, Topic],
-    answered: dict[str, Topic],
+    fed: dict[str, Topic[Any, Any]],
+    answered: dict[str, Topic[Any, Any]],
     outputs: frozenset[str],
 ) -> Traffic:
     """Sort `messages` (in replay order) into inputs of the `fed` topics, replies of the
     `answered` queryables (with what their server published while answering) and recorded
     plans. Topics are keyed by path; `outputs` are those the rebuilt services publish."""
-    traffic = Traffic()
+    traffic = Traffic(answers=RecordedAnswers({p: t.type for p, t in answered.items()}))
     since_boundary = 0  # inputs published since the last exchange or rebuilt service output
     for message in messages:
         key = message.channel.topic
@@ -109,8 +110,8 @@ def sort_traffic(
 def _exchange(
     traffic: Traffic,
     message: RecordedMessage,
-    fed: dict[str, Topic],
-    answered: dict[str, Topic],
+    fed: dict[str, Topic[Any, Any]],
+    answered: dict[str, Topic[Any, Any]],
     published_before: int,
 ) -> None:
     try:
