@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from schemas.base import Topic
+from schemas.clock import CLOCK
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL
 from schemas.plans import PLANNER_PLAN
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
@@ -16,7 +17,7 @@ from services.pddl import parse_domain, parse_problem
 from services.runtime.bus import Bus
 
 SERVICE = "executor"
-CONSUMES: tuple[Topic[Any, Any], ...] = (EXECUTOR_GOAL, SIM_SKILL_EVENTS, KB_DELTA)
+CONSUMES: tuple[Topic[Any, Any], ...] = (EXECUTOR_GOAL, SIM_SKILL_EVENTS, CLOCK, KB_DELTA)
 PRODUCES: tuple[Topic[Any, Any], ...] = (
     EXECUTOR_EVENTS,
     PLANNER_PLAN,

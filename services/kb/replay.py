@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from schemas.base import Topic
+from schemas.clock import CLOCK
 from schemas.perception import PERCEPTION_OBJECTS
 from schemas.skills import SIM_SKILL_EVENTS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
@@ -16,7 +17,13 @@ from services.pddl import parse_domain, parse_problem
 from services.runtime.bus import Bus
 
 SERVICE = "kb"
-CONSUMES: tuple[Topic[Any, Any], ...] = (KB_UPDATE, KB_QUERY, SIM_SKILL_EVENTS, PERCEPTION_OBJECTS)
+CONSUMES: tuple[Topic[Any, Any], ...] = (
+    KB_UPDATE,
+    KB_QUERY,
+    SIM_SKILL_EVENTS,
+    CLOCK,
+    PERCEPTION_OBJECTS,
+)
 PRODUCES: tuple[Topic[Any, Any], ...] = (KB_DELTA, KB_STATE)
 NEEDS = ("domain", "problem")
 AFTER: tuple[str, ...] = ()

@@ -11,7 +11,7 @@ import tempfile
 from pathlib import Path
 
 from schemas.execution import GoalReached
-from schemas.goals import Goal
+from schemas.goals import PddlGoal
 from tests.support.closed_loop import GoalWatcher, closed_loop_stack
 from tests.support.net import client_bus
 from tests.support.up import Up
@@ -61,7 +61,7 @@ def record_fixture(out: Path = FIXTURE) -> None:
         try:
             with client_bus(f"tcp/127.0.0.1:{up.port}") as bus:
                 watcher = GoalWatcher(bus)
-                watcher.submit("g1", Goal(pddl="(= (position cup1) dining-table)"))
+                watcher.submit("g1", PddlGoal(pddl="(= (position cup1) dining-table)"))
                 end = wait_for(lambda: watcher.ended("g1"), 120, "the goal to end")
                 assert isinstance(end, GoalReached), watcher.kinds("g1")
         finally:

@@ -23,7 +23,7 @@ from schemas.execution import (
     GoalReached,
     StepSucceeded,
 )
-from schemas.goals import Goal
+from schemas.goals import Goal, PddlGoal
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
 from services.recorder.recovery import RecordingScan
 from services.runtime.codec import DecodeError, decode
@@ -50,8 +50,8 @@ def _goals(problem_text: str) -> tuple[Goal, Goal]:
     cup = next(o for o, at in positions.items() if o.startswith("cup") and at != "dining-table")
     glass = next(o for o, at in positions.items() if o.startswith("glass") and at != "couch-table")
     return (
-        Goal(pddl=f"(= (position {cup}) dining-table)"),
-        Goal(pddl=f"(= (position {glass}) couch-table)"),
+        PddlGoal(pddl=f"(= (position {cup}) dining-table)"),
+        PddlGoal(pddl=f"(= (position {glass}) couch-table)"),
     )
 
 

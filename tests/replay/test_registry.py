@@ -12,9 +12,13 @@ from pathlib import Path
 import pytest
 
 import services
+from schemas.catalogue import topic_for_key
 from services.replay.decisions import replay_decisions
 from services.replay.errors import ReplayError
+from services.replay.inputs import run_files
 from services.replay.registry import answered_topics, discover, fed_topics, registration_of
+from services.replay.run import read_run
+from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 
 REPO = Path(__file__).resolve().parents[2]
 FIXTURE = REPO / "recordings" / "fixtures" / "fetch-cup-disturbed.mcap"
@@ -59,6 +63,7 @@ def test_the_decision_services_register_themselves_in_build_order() -> None:
         "executor/goal",
         "kb/update",
         "perception/objects",
+        "sim/clock",
         "sim/skill/events",
     ]
     assert sorted(answered_topics(registrations)) == ["sim/skill", "sim/skill/cancel"]
@@ -91,3 +96,26 @@ def test_a_malformed_registration_is_named(tmp_path: Path, plugged: str) -> None
     module.CONSUMES = ["sim/skill"]
     with pytest.raises(ReplayError, match=r"services.fakesim.replay: CONSUMES must be a tuple"):
         registration_of(module)
+
+
+def test_each_registration_declares_everything_its_service_takes_in() -> None:
+    """Built on an in-memory network, each registered service subscribes to and serves only
+    topics its registration CONSUMES: a service that starts listening to something new
+    without saying so would silently go unfed in replay."""
+    files = run_files(read_run(FIXTURE).metadata, FIXTURE)
+    network = MemoryNetwork()
+    buses = []
+    try:
+        for registration in discover():
+            bus = MemoryBus(network, service=registration.service)
+            buses.append(bus)
+            registration.build(bus, files)
+            network.settle()
+            with network.lock:
+                keys = [k for k, b, _ in network.subscribers + network.queryables if b is bus]
+            taken = {topic.path for key in keys if (topic := topic_for_key(key)) is not None}
+            declared = {t.path for t in registration.consumes}
+            assert taken and taken <= declared, (registration.service, taken - declared)
+    finally:
+        for bus in reversed(buses):
+            bus.close()
