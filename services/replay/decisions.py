@@ -6,10 +6,11 @@ Rules:
 - What to rebuild and what to feed it is the services' own registrations (`registry`);
   the run's domain, problem, ... come from the recording's metadata (`inputs`), or from
   the caller to replay the run in another world.
-- Inputs are fed in recorded order, each only once everything the previous one caused has
-  been handled (`MemoryNetwork.settle`), over the in-memory bus; the planner runs Fast
-  Downward again. Requests to services that are not rebuilt (the robot) get their recorded
-  replies (`answers`).
+- Inputs are fed in recorded order (`run`), each only once the rebuilt services can do
+  nothing more without the next (`gate.settled`), over the in-memory bus; the planner runs
+  Fast Downward again. Requests to services that are not rebuilt (the robot) get their
+  recorded replies (`answers`); replies between rebuilt services are held to their recorded
+  place (`gate`: the robot's clock ran while Fast Downward planned).
 - The replay is the same when the executor starts the same plans, step for step, every fed
   request is answered as it was (accepted or refused), and no request went unanswered by
   the recording.
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import collections
 import threading
+import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,8 +31,15 @@ from schemas.execution import EXECUTOR_EVENTS, ExecutionEvent
 from services.pddl import Problem, parse_domain, parse_problem, write_domain, write_problem
 from services.recorder.provenance import RUN_METADATA
 from services.replay.errors import ReplayError
+from services.replay.gate import GatedBus, ReplyGate, settled
 from services.replay.inputs import recorded_names, require, run_files
-from services.replay.registry import Registration, answered_topics, discover, fed_topics
+from services.replay.registry import (
+    Registration,
+    answered_topics,
+    discover,
+    fed_topics,
+    gated_topics,
+)
 from services.replay.run import read_run
 from services.replay.traffic import Input, Plan, Traffic, plan_of, sort_traffic
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
@@ -89,10 +98,11 @@ def replay_decisions(
     _check_planning_files(inputs, {**recorded_names(run.metadata), **(file_names or {})})
     namespace = run.metadata.get(RUN_METADATA, {}).get("namespace") or DEFAULT_NAMESPACE
     outputs = frozenset(t.path for r in registrations for t in r.produces)
+    gated = gated_topics(registrations)
     traffic = sort_traffic(
-        run.messages, fed_topics(registrations), answered_topics(registrations), outputs
+        run.messages, fed_topics(registrations), answered_topics(registrations), outputs, gated
     )
-    return _replay(registrations, inputs, traffic, namespace)
+    return _replay(registrations, inputs, traffic, namespace, gated)
 
 
 def _check_planning_files(inputs: Mapping[str, str], names: Mapping[str, str]) -> None:
@@ -108,13 +118,24 @@ def _replay(
     inputs: Mapping[str, str],
     traffic: Traffic,
     namespace: str,
+    gated: dict[str, Topic[Any, Any]],
 ) -> ReplayResult:
     network = MemoryNetwork()
+    gate = ReplyGate(traffic.released)
     buses: list[MemoryBus] = []
+    request_types = {path: topic.type for path, topic in gated.items()}
 
-    def bus(service: str) -> MemoryBus:
-        buses.append(MemoryBus(network, namespace=namespace, service=service))
+    def bus(service: str, rebuilt: bool = False) -> MemoryBus:
+        if rebuilt:
+            buses.append(
+                GatedBus(network, gate, request_types, namespace=namespace, service=service)
+            )
+        else:
+            buses.append(MemoryBus(network, namespace=namespace, service=service))
         return buses[-1]
+
+    def settle(after: str) -> None:
+        _settle(buses, gate, after)
 
     replayed: list[Plan] = []
     lock = threading.Lock()
@@ -132,13 +153,18 @@ def _replay(
         feeder.subscribe(EXECUTOR_EVENTS, on_event)
         _stand_in(bus(RECORDED), answered_topics(registrations), traffic)
         for registration in registrations:
-            registration.build(bus(registration.service), inputs)
-            _settle(network, f"building the {registration.service}")
+            registration.build(bus(registration.service, rebuilt=True), inputs)
+            settle(f"building the {registration.service}")
         for number, item in enumerate(traffic.inputs, 1):
-            if not _feed(feeder, item):
-                differ.append(f"input {number} ({item.topic.path}): {_verdict(item)}")
-            fed[item.topic.path] += 1
-            _settle(network, f"input {number} ({item.topic.path})")
+            if item.release:
+                gate.reach(item.release)
+            else:
+                if not _feed(feeder, item):
+                    differ.append(f"input {number} ({item.topic.path}): {_verdict(item)}")
+                fed[item.topic.path] += 1
+            settle(f"input {number} ({item.topic.path})")
+        gate.open_all()
+        settle("the last input")
     finally:
         for each in reversed(buses):
             each.close()
@@ -183,11 +209,20 @@ def _verdict(item: Input) -> str:
     return f"{recorded} in the recording, {replayed} in replay"
 
 
-def _settle(network: MemoryNetwork, after: str) -> None:
-    try:
-        network.settle(timeout_s=SETTLE_TIMEOUT_S)
-    except TimeoutError as error:
-        raise ReplayError(f"replay stalled after {after}: {error}") from None
+def _settle(buses: list[MemoryBus], gate: ReplyGate, after: str) -> None:
+    """Wait until the rebuilt services can do nothing more before the next input (twice
+    in a row: work handed from one bus to another between two looks is seen the second)."""
+    deadline = time.monotonic() + SETTLE_TIMEOUT_S
+    calm = 0
+    while calm < 2:
+        calm = calm + 1 if settled(buses, gate) else 0
+        if calm == 0:
+            if time.monotonic() > deadline:
+                busy = ", ".join(b.service for b in buses if b.dispatcher.busy)
+                raise ReplayError(
+                    f"replay stalled after {after}: still busy after {SETTLE_TIMEOUT_S:g} s: {busy}"
+                )
+            time.sleep(0.001)
 
 
 def describe(result: ReplayResult) -> Iterable[str]:

@@ -3,8 +3,8 @@
 A service takes part in replay by having a module `services/<package>/replay.py` with:
 
     SERVICE: str                   # its name on the bus
-    CONSUMES: tuple[Topic[Any, Any], ...]    # what it takes in: topics it subscribes, queryables it serves
-    PRODUCES: tuple[Topic[Any, Any], ...]    # what it puts out: topics it publishes, queryables it asks
+    CONSUMES: tuple[Topic, ...]    # what it takes in: topics it subscribes, queryables it serves
+    PRODUCES: tuple[Topic, ...]    # what it puts out: topics it publishes, queryables it asks
     NEEDS: tuple[str, ...]         # the run inputs it is built from (domain, problem, ...)
     AFTER: tuple[str, ...]         # services to build before it (if they are replayed)
     def build(bus: Bus, files: Mapping[str, str]) -> None
@@ -129,4 +129,16 @@ def answered_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[
         for r in registrations
         for t in r.produces
         if t.kind is Kind.QUERYABLE and t.path not in served
+    }
+
+
+def gated_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[Any, Any]]:
+    """Queryables (by path) a rebuilt service asks and another serves: their replies are
+    held to their recorded place (`gate`)."""
+    served = {t.path for r in registrations for t in r.consumes}
+    return {
+        t.path: t
+        for r in registrations
+        for t in r.produces
+        if t.kind is Kind.QUERYABLE and t.path in served
     }

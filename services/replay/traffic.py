@@ -27,7 +27,7 @@ from schemas.catalogue import split_key, topic_for_key
 from schemas.execution import EXECUTOR_EVENTS, PlanStarted
 from schemas.rpc import RPC_EXCHANGE, Exchange
 from services.recorder.recovery import RecordedMessage
-from services.replay.answers import Published, RecordedAnswers
+from services.replay.answers import Published, RecordedAnswers, request_identity
 from services.runtime.codec import DecodeError, decode
 
 
@@ -61,6 +61,7 @@ class Input:
     payload: bytes
     request: bool = False
     recorded_ok: bool = True
+    release: str = ""  # not an input: a rebuilt service's reply may go (`gate`)
 
 
 @dataclass
@@ -69,6 +70,7 @@ class Traffic:
     answers: RecordedAnswers = field(default_factory=RecordedAnswers)
     plans: list[Plan] = field(default_factory=list)
     unread: collections.Counter[str] = field(default_factory=collections.Counter)
+    released: list[str] = field(default_factory=list)  # identities of the `release` inputs
 
 
 def sort_traffic(
@@ -76,10 +78,13 @@ def sort_traffic(
     fed: dict[str, Topic[Any, Any]],
     answered: dict[str, Topic[Any, Any]],
     outputs: frozenset[str],
+    gated: dict[str, Topic[Any, Any]] | None = None,
 ) -> Traffic:
     """Sort `messages` (in replay order) into inputs of the `fed` topics, replies of the
     `answered` queryables (with what their server published while answering) and recorded
-    plans. Topics are keyed by path; `outputs` are those the rebuilt services publish."""
+    plans. Topics are keyed by path; `outputs` are those the rebuilt services publish;
+    exchanges of `gated` ones (asked and served by rebuilt services) become `release`
+    markers."""
     traffic = Traffic(answers=RecordedAnswers({p: t.type for p, t in answered.items()}))
     since_boundary = 0  # inputs published since the last exchange or rebuilt service output
     for message in messages:
@@ -89,7 +94,7 @@ def sort_traffic(
             traffic.unread["key outside the catalogue"] += 1
             continue
         if topic.path == RPC_EXCHANGE.path:
-            _exchange(traffic, message, fed, answered, since_boundary)
+            _exchange(traffic, message, fed, answered, gated or {}, since_boundary)
             since_boundary = 0
         elif topic.path in fed and topic.kind is Kind.PUB:
             traffic.inputs.append(Input(topic, key, message.data))
@@ -112,6 +117,7 @@ def _exchange(
     message: RecordedMessage,
     fed: dict[str, Topic[Any, Any]],
     answered: dict[str, Topic[Any, Any]],
+    gated: dict[str, Topic[Any, Any]],
     published_before: int,
 ) -> None:
     try:
@@ -130,6 +136,12 @@ def _exchange(
             else msgspec.json.encode(exchange.request)
         )
         traffic.inputs.append(Input(topic, exchange.key, payload, True, exchange.ok))
+    elif topic.path in gated:
+        identity = request_identity(
+            topic.path, exchange.request, exchange.request_bytes, topic.type
+        )
+        traffic.inputs.append(Input(topic, exchange.key, b"", release=identity))
+        traffic.released.append(identity)
     elif topic.path in answered:
         published = traffic.inputs[len(traffic.inputs) - published_before :]
         del traffic.inputs[len(traffic.inputs) - published_before :]

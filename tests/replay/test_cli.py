@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -72,7 +73,9 @@ def test_another_world_says_different_without_a_traceback(tmp_path: Path) -> Non
     assert "Traceback" not in done.stderr + done.stdout
     lines = done.stdout.splitlines()
     assert "DIFFERENT" in lines[0]
-    assert "input 1 (executor/goal): accepted in the recording, refused in replay" in done.stdout
+    assert re.search(
+        r"input \d+ \(executor/goal\): accepted in the recording, refused", done.stdout
+    )
 
 
 def test_same_plans_exit_zero() -> None:

@@ -23,7 +23,8 @@ from tests.replay.rewrite import messages_of, split_run, write_recording
 REPO = Path(__file__).resolve().parents[2]
 DOMAIN = load_domain(REPO / "domains" / "household" / "domain.pddl")
 FIXTURE = REPO / "recordings" / "fixtures" / "fetch-cup-disturbed.mcap"
-FIXTURE_INPUTS = 22  # 1 goal, 7 kb updates, 14 skill events
+FIXTURE_FED = {"executor/goal": 1, "kb/update": 7, "sim/skill/events": 14, "sim/clock": 162}
+FIXTURE_INPUTS = sum(FIXTURE_FED.values())
 
 
 def test_the_recorded_disturbed_run_replays_to_the_same_plans_from_the_recording_alone() -> None:
@@ -34,7 +35,7 @@ def test_the_recorded_disturbed_run_replays_to_the_same_plans_from_the_recording
     assert first.steps[1] == ("grasp", ("omnirob", "cup1", "shelf-left"))
     assert second.steps[1] == ("grasp", ("omnirob", "cup1", "shelf-right"))
     assert result.services == ("kb", "planner", "executor")
-    assert result.fed == {"executor/goal": 1, "kb/update": 7, "sim/skill/events": 14}
+    assert result.fed == FIXTURE_FED
 
 
 def test_replay_tells_when_the_decisions_differ() -> None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 
-from schemas.clock import CLOCK, Clock
 from schemas.execution import (
     EXECUTOR_EVENTS,
     EXECUTOR_GOAL,
@@ -13,6 +12,7 @@ from schemas.execution import (
     ExecutionEvent,
     GoalCancelled,
 )
+from schemas.log import LOG, LogLevel, LogRecord
 from schemas.rpc import RPC_EXCHANGE, Exchange
 from schemas.skills import SIM_SKILL_CANCEL, SIM_SKILL_EVENTS, SkillCancel, SkillEvent, SkillStatus
 from services.recorder.recovery import RecordedChannel, RecordedMessage
@@ -46,10 +46,11 @@ def test_a_skill_end_published_while_cancelling_follows_the_cancel() -> None:
     exchange. Fed in that order, the executor would see the skill fail before it is told to
     cancel, and replan."""
     failed = SkillEvent(skill_id="a/2", status=SkillStatus.FAILED, step=8, reason="cancelled")
+    note = LogRecord(service="skills", level=LogLevel.INFO, message="cancelled a/2")
     messages = recorded(
         [
             (SIM_SKILL_EVENTS.key(NS), failed),
-            (CLOCK.key(NS), Clock(stamp_ns=1, step=8, dt_ns=1)),  # not an input: no boundary
+            (LOG.key(NS, "skills"), note),  # not an input, not a boundary
             exchange("skills", SIM_SKILL_CANCEL.key(NS), SkillCancel(skill_id="a/2"), {"step": 8}),
             (EXECUTOR_EVENTS.key(NS), ExecutionEvent(goal_id="a", event=GoalCancelled())),
             exchange("executor", EXECUTOR_GOAL.key(NS), CancelGoal(goal_id="a"), {"goal_id": "a"}),
