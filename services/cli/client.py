@@ -91,7 +91,11 @@ def request(bus: ZenohBus, topic: Topic, message: Any, service: str, timeout_s: 
     except RequestError as error:
         reply = error.reply
         where = f"{bus.key(topic)} via {getattr(bus, 'router', '?')}"
-        if reply.code in (ErrorCode.TIMEOUT, ErrorCode.UNAVAILABLE):
+        if reply.code is ErrorCode.TIMEOUT:
+            raise CommandError(
+                f"{service} timed out: no reply on {where} within {timeout_s:g} s"
+            ) from None
+        if reply.code is ErrorCode.UNAVAILABLE:
             raise CommandError(f"no {service} answered on {where} ({reply.detail})") from None
         code = EXIT_USAGE if reply.code in _CALLER_ERRORS else EXIT_FAILED
         raise CommandError(

@@ -25,16 +25,26 @@ import time
 from collections.abc import Callable
 from typing import Any, TypeVar
 
-import msgspec
-
 from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.errors import ErrorCode, ErrorReply
 from schemas.rpc import RPC_EXCHANGE, Exchange
-from services.runtime.codec import DecodeError, decode, encode
+from services.runtime.codec import DecodeError, decode, decode_any, encode
 
 log = logging.getLogger("refplan.bus")
 
 RETRY_PERIOD_S = 0.2
+MAX_DETAIL_CHARS = 1000  # an error reply's detail; longer ones are cut, saying so
+QUOTE_CHARS = 200  # of a bad value quoted in a message
+MAX_MIRRORED_BYTES = 65_536  # of a refused request, in its `rpc/<service>` record
+
+
+def quote(value: str, limit: int = QUOTE_CHARS) -> str:
+    """`value` as repr for a message, cut after `limit` characters with its length
+    said: a 10 MB name must not become a 10 MB error."""
+    if len(value) <= limit:
+        return repr(value)
+    return f"{value[:limit]!r}... ({len(value):,} chars)"
+
 
 M = TypeVar("M")  # a topic's message (or request) type
 R = TypeVar("R")  # a queryable's success reply type
@@ -43,6 +53,14 @@ RawCallback = Callable[[str, bytes], None]
 # A raw request handler returns (ok, payload): ok=False means payload is an ErrorReply.
 RawHandler = Callable[[str, bytes], tuple[bool, bytes]]
 LivelinessCallback = Callable[[str, bool], None]
+
+
+def bounded(detail: str, limit: int = MAX_DETAIL_CHARS) -> str:
+    """`detail` cut to about `limit` characters, saying how long it was, so an error
+    reply never echoes an unbounded input (whatever the handler put in its message)."""
+    if len(detail) <= limit:
+        return detail
+    return f"{detail[:limit]}... (detail cut: {len(detail):,} chars)"
 
 
 class ServiceError(Exception):
@@ -219,11 +237,16 @@ class Bus(abc.ABC):
         return self.serve_raw(self.key(topic, *fill), on_request)
 
     def _mirror(self, key: str, request: bytes, ok: bool, reply: bytes, stamp_ns: int) -> None:
-        """Publish the exchange on `rpc/<service>`, so recordings hold requests too."""
-        try:
-            as_json, verbatim = msgspec.json.decode(request), b""
-        except msgspec.DecodeError:
-            as_json, verbatim = None, request
+        """Publish the exchange on `rpc/<service>`, so recordings hold requests too.
+        A request that is not JSON is recorded verbatim; a refused one past
+        `MAX_MIRRORED_BYTES` only by its head (its reply says how long it was)."""
+        if not ok and len(request) > MAX_MIRRORED_BYTES:
+            as_json, verbatim = None, request[:MAX_DETAIL_CHARS]
+        else:
+            try:
+                as_json, verbatim = decode_any(request), b""
+            except DecodeError:
+                as_json, verbatim = None, request
         exchange = Exchange(
             stamp_ns=stamp_ns,
             service=self.service,
@@ -231,7 +254,7 @@ class Bus(abc.ABC):
             ok=ok,
             request=as_json,
             request_bytes=verbatim,
-            reply=msgspec.json.decode(reply),
+            reply=decode_any(reply),
         )
         self.publish(RPC_EXCHANGE, exchange, self.service or "anonymous")
 
@@ -287,7 +310,7 @@ class Bus(abc.ABC):
                 time.sleep(RETRY_PERIOD_S)
 
     def _error(self, code: ErrorCode, detail: str, key: str) -> bytes:
-        return encode(ErrorReply(code=code, detail=detail, service=self.service, key=key))
+        return encode(ErrorReply(code=code, detail=bounded(detail), service=self.service, key=key))
 
     def _reject(self, key: str, reason: str) -> None:
         self.malformed[key] += 1

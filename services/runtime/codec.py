@@ -27,7 +27,8 @@ def _decoder(message_type: Any) -> msgspec.json.Decoder[Any]:
 
 
 def decode(payload: bytes, message_type: Any) -> Any:
-    """Decode `payload` as `message_type`; raise DecodeError with the reason."""
+    """Decode `payload` as `message_type`; raise DecodeError with the reason (nesting
+    too deep for the interpreter's stack included: garbage never raises anything else)."""
     decoder = _decoder(message_type)
     try:
         return decoder.decode(payload)
@@ -42,6 +43,14 @@ def decode(payload: bytes, message_type: Any) -> Any:
         raise DecodeError(str(error)) from None
     except msgspec.DecodeError as error:
         raise DecodeError(str(error)) from None
+    except RecursionError:
+        # msgspec recurses once per nesting level of untyped (Any) values.
+        raise DecodeError(f"nested too deep ({len(payload):,} bytes)") from None
+
+
+def decode_any(payload: bytes) -> Any:
+    """Decode JSON of any shape; DecodeError if it is not JSON or nested too deep."""
+    return decode(payload, Any)
 
 
 def convert(value: Any, message_type: Any) -> Any:

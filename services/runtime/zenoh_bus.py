@@ -14,6 +14,7 @@ plainly, uncached, so the caches stay bounded (at most 8 MiB per key).
 from __future__ import annotations
 
 import contextlib
+import logging
 import threading
 
 import zenoh
@@ -32,6 +33,8 @@ from services.runtime.config import client_config_json
 # Per key: at the clock's 20 Hz, more than 12 s of ticks; far more of every rarer message.
 PUBLISHER_CACHE_SAMPLES = 256
 PUBLISHER_CACHE_MAX_PAYLOAD_BYTES = 32 * 1024
+
+log = logging.getLogger("refplan.bus")
 
 
 class _Declared(Declaration):
@@ -102,7 +105,7 @@ class ZenohBus(Bus):
                 if ok:
                     query.reply(key, reply)
                 else:
-                    query.reply_err(reply)
+                    query.reply_err(reply, encoding=zenoh.Encoding.APPLICATION_JSON)
                 query.drop()  # type: ignore[no-untyped-call]  # finalise now: the querier need not wait for its timeout
 
             submit(answer)
@@ -110,16 +113,18 @@ class ZenohBus(Bus):
         return self._keep(self.session.declare_queryable(key, on_query, complete=True))
 
     def request_raw(self, key: str, payload: bytes, timeout_s: float) -> tuple[bool, bytes] | None:
+        """The first reply; None when none came in time. A server's error reply is JSON
+        (and says so in its encoding); an error Zenoh makes itself (its query timeout,
+        the text `Timeout`, from this session or the router) means no server answered,
+        so it never reaches the decoder as a typed error."""
         replies = self.session.get(key, payload=payload, timeout=timeout_s)
         for reply in replies:
-            if reply.err is not None and not reply.err.payload.to_bytes().startswith(b"{"):
-                # Zenoh's own "Timeout" (from this session or the router): no server
-                # answered. A refplan server's error reply is a JSON ErrorReply object.
-                continue
             if reply.ok is not None:
                 return True, reply.ok.payload.to_bytes()
             if reply.err is not None:
-                return False, reply.err.payload.to_bytes()
+                if reply.err.encoding == zenoh.Encoding.APPLICATION_JSON:
+                    return False, reply.err.payload.to_bytes()
+                log.info("%s: zenoh: %s", key, reply.err.payload.to_bytes()[:200])
         return None
 
     def declare_token(self, key: str) -> Declaration:
