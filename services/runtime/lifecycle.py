@@ -9,7 +9,13 @@
 
 Rules:
 - SIGTERM and SIGINT set `ctx.stop`; `main` returns; the bus closes (undeclaring every
-  callback first, which a Zenoh session needs to exit).
+  callback first, which a Zenoh session needs to exit). This holds whichever thread the
+  kernel delivers the signal to: Python runs signal handlers on the main thread only, and
+  a main thread asleep in an untimed wait would never run it if the signal landed on
+  another thread (Zenoh's runtime threads among them). So every stop signal is also
+  written to a wakeup pipe, and a thread of its own turns it into `ctx.stop`. No thread
+  blocks stop signals (blocked masks are inherited by threads Zenoh creates later and by
+  child processes, which then ignore them).
 - A process never hangs at exit: if it is still alive `EXIT_GRACE_S` after a stop signal
   (or after `main` returned), the kernel ends it (SIGALRM, default action).
 - A service dies with its supervisor: on Linux the kernel sends SIGTERM when the parent
@@ -27,7 +33,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from schemas.health import HEALTH
@@ -98,7 +104,6 @@ def die_with_parent() -> None:
         os._exit(1)
 
     def watch() -> None:
-        signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)  # they are the main thread's
         while os.getppid() == int(expected):
             time.sleep(PARENT_POLL_S)
         os.kill(os.getpid(), signal.SIGTERM)
@@ -122,16 +127,32 @@ def configure_logging(service: str) -> None:
     )
 
 
-@contextlib.contextmanager
-def _signals_to_main_thread_only() -> Iterator[None]:
-    """Open the bus with stop signals blocked, so that the threads it starts (the
-    dispatcher, Zenoh's runtime) inherit the block and the kernel delivers SIGTERM and
-    SIGINT to the main thread, the only one whose waits they interrupt."""
-    signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+def stop_on_signals(stop: threading.Event) -> None:
+    """SIGTERM and SIGINT set `stop` and arm the exit deadline, whichever thread of the
+    process receives them. Call from the main thread, before any other thread starts."""
+
+    def on_stop() -> None:
+        stop.set()
+        _arm_exit_deadline()
+
+    def on_signal(signum: int, _frame: object) -> None:
+        on_stop()
+
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, on_signal)
+    # CPython's C-level handler writes each signal's number to the wakeup fd at once, in
+    # whatever thread the kernel chose; the Python-level handler may wait for a main thread
+    # that never wakes.
+    wakeup_read, wakeup_write = os.pipe()
+    os.set_blocking(wakeup_write, False)
+    signal.set_wakeup_fd(wakeup_write, warn_on_full_buffer=False)
+
+    def watch_wakeups() -> None:
+        while received := os.read(wakeup_read, 64):
+            if any(signum in STOP_SIGNALS for signum in received):
+                on_stop()
+
+    threading.Thread(target=watch_wakeups, name="stop-signals", daemon=True).start()
 
 
 def run_service(
@@ -144,22 +165,14 @@ def run_service(
     from services.runtime.zenoh_bus import ZenohBus  # keeps zenoh out of pure-logic imports
 
     configure_logging(name)
-    die_with_parent()
     stop = threading.Event()
-
-    def on_signal(signum: int, _frame: object) -> None:
-        stop.set()
-        _arm_exit_deadline()
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    stop_on_signals(stop)
+    die_with_parent()
     make_bus = bus_factory or (
         lambda: ZenohBus(client_config_json(), namespace=namespace(), service=name)
     )
     code = 0
-    with _signals_to_main_thread_only():
-        bus = make_bus()
-    with bus:
+    with make_bus() as bus:
         handler = BusLogHandler(bus, name)
         logging.getLogger().addHandler(handler)
         context = ServiceContext(name=name, bus=bus, stop=stop)

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import ctypes
+import platform
 import signal
 import subprocess
 import sys
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -20,6 +23,8 @@ from tests.support.net import client_bus
 from tests.support.waiting import wait_for
 
 pytestmark = pytest.mark.integration
+
+SYS_TGKILL = {"x86_64": 234, "aarch64": 131}.get(platform.machine())
 
 
 @pytest.fixture
@@ -85,3 +90,30 @@ def test_stop_signal_ends_the_process_cleanly_and_drops_the_token(
     assert echo_process.wait(10) == 0
     assert time.monotonic() - started < 5
     wait_for(lambda: not router.alive_tokens("refplan/default/health/echo"), 5, "token gone")
+
+
+def _tgkill(pid: int, tid: int, signum: int) -> None:
+    """Send `signum` to one thread `tid` of process `pid` (what the kernel does when it
+    picks that thread for a process-directed signal)."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.syscall(SYS_TGKILL, pid, tid, signum) != 0:
+        raise OSError(ctypes.get_errno(), f"tgkill {pid}/{tid}")
+
+
+@pytest.mark.skipif(SYS_TGKILL is None, reason="tgkill's number is known for x86-64, arm64")
+@pytest.mark.parametrize("which", ["first", "last"])
+def test_a_stop_signal_stops_the_service_whichever_thread_receives_it(
+    router: ZenohBus, echo_process: subprocess.Popen[bytes], which: str
+) -> None:
+    """The kernel hands a process-directed signal to any thread that does not block it;
+    the service must stop whichever it is (Zenoh's, the dispatcher, a later one)."""
+    threads = sorted(int(t.name) for t in Path(f"/proc/{echo_process.pid}/task").iterdir())
+    others = [tid for tid in threads if tid != echo_process.pid]
+    victim = others[0] if which == "first" else others[-1]
+    _tgkill(echo_process.pid, victim, signal.SIGTERM)
+    try:
+        assert echo_process.wait(10) == 0
+    except subprocess.TimeoutExpired:
+        raise AssertionError(
+            f"SIGTERM to thread {victim} of {len(threads)} did not stop the service"
+        ) from None

@@ -72,14 +72,51 @@ def test_no_orphans_after_the_supervisor_is_killed(up: Up) -> None:
     pids = [s["pid"] for s in up.services().values()]
     up.process.kill()
     up.process.wait()
+    assert_all_exit(pids)
+
+
+# `stuck` looks for its router where there is none: it waits in Zenoh's open for ever,
+# as a service restarted just before its supervisor died would.
+STUCK_STACK = (
+    STACK
+    + """
+[[services]]
+name = "stuck"
+command = ["{python}", "-m", "tests.support.echo_service", "stuck"]
+after = ["beta"]
+env = { REFPLAN_ROUTER = "tcp/127.0.0.1:1" }
+"""
+)
+
+
+def test_no_child_outlives_a_killed_supervisor_in_five_runs(tmp_path: Path) -> None:
+    stack = tmp_path / "stack.toml"
+    stack.write_text(STUCK_STACK)
+    for run in range(5):
+        up = Up(tmp_path / f"run{run}", stack, services=3)
+        try:
+            started = wait_for(
+                lambda: (s := up.services()).get("stuck", {}).get("pid") and s,  # noqa: B023
+                30,
+                "alpha and beta ready, stuck started",
+            )
+            pids = [s["pid"] for s in started.values()]
+            up.process.kill()
+            up.process.wait()
+            assert_all_exit(pids, f"run {run}: ")
+        finally:
+            up.close()
+
+
+def assert_all_exit(pids: list[int], what: str = "") -> None:
     try:
         wait_for(
             lambda: not any(alive(pid) for pid in pids),
-            5,
+            6,
             "every service to exit after the supervisor's SIGKILL",
         )
     except AssertionError as error:
-        raise AssertionError(f"{error}: {describe(pids)}") from None
+        raise AssertionError(f"{what}{error}: {describe(pids)}") from None
 
 
 def describe(pids: list[int]) -> str:

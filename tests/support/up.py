@@ -18,6 +18,7 @@ class Up:
     def __init__(self, tmp_path: Path, stack: Path, services: int) -> None:
         self.port = free_port()
         self.expected_services = services
+        tmp_path.mkdir(parents=True, exist_ok=True)
         self.recordings = tmp_path / "recordings"
         self.log = (tmp_path / "up.log").open("w+")
         self.process = subprocess.Popen(
