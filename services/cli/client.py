@@ -2,8 +2,16 @@
 timeout, typed requests, and exit codes.
 
 Rules
-    - The router is `--port` on 127.0.0.1 if given, else $REFPLAN_ROUTER, else the default
-      port. A command never waits forever for it: `Unreachable` names the router.
+    - The stack is the one this checkout started: its supervisor writes `StackInfo`
+      (router, namespace, where the CLI's credentials are) to `recordings/.stack.json`,
+      and a command reads it. None running: a one-line error and exit 1; a command never
+      falls back to whatever listens on a well-known port.
+    - Explicit choices win, in this order: `--port N` (the stack of this user that holds
+      N, with its credentials; a router without authentication otherwise),
+      $REFPLAN_STACK_INFO (another run-info file), $REFPLAN_ROUTER (with the credentials
+      in $REFPLAN_CREDENTIALS, if set). `--namespace` overrides the stack's namespace.
+    - `--port`, `--namespace` and `--timeout` are checked before anything is sent (exit 2).
+      A command never waits forever for the router: the error names it.
     - Exit codes: 0 done, 1 the system is not reachable or did not do it, 2 bad arguments
       (including a request the service refused as invalid).
     - A command's error goes to stderr as `refplan <command>: <what went wrong, where>`.
@@ -12,18 +20,31 @@ Rules
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import re
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
+import msgspec
 import zenoh
 
-from schemas.base import Topic
+from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.errors import ErrorCode
+from services.runtime import credentials, stackinfo
 from services.runtime.bus import RequestError
-from services.runtime.config import DEFAULT_PORT, ROUTER_ENV, endpoint, zenoh_config_json
+from services.runtime.config import (
+    NAMESPACE_ENV,
+    ROUTER_ENV,
+    ConfigError,
+    check_namespace,
+    check_port,
+    endpoint,
+    zenoh_config_json,
+)
+from services.runtime.credentials import Credentials
+from services.runtime.stackinfo import STACK_INFO_ENV, StackInfo
 from services.runtime.zenoh_bus import ZenohBus
 
 if TYPE_CHECKING:
@@ -33,7 +54,9 @@ EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 
-DOMAINS = Path(__file__).resolve().parents[2] / "domains"
+REPO = Path(__file__).resolve().parents[2]
+DOMAINS = REPO / "domains"
+CHECKOUT_STACK_INFO = stackinfo.checkout_info_path(REPO / "recordings")
 _DOMAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 # Refusals that mean the caller asked for something wrong, not that the system is down.
@@ -53,9 +76,12 @@ def add_connection_arguments(parser: argparse.ArgumentParser, timeout_s: float =
         "--port",
         type=int,
         default=None,
-        help=f"router port on 127.0.0.1 (default: ${ROUTER_ENV} or {DEFAULT_PORT})",
+        help="router port on 127.0.0.1 (default: the stack this checkout started, "
+        f"found in recordings/{stackinfo.STACK_INFO_NAME})",
     )
-    parser.add_argument("--namespace", default="default", help="key prefix (default: %(default)s)")
+    parser.add_argument(
+        "--namespace", default=None, help="key prefix (default: the stack's namespace)"
+    )
     parser.add_argument(
         "--timeout",
         type=float,
@@ -65,21 +91,81 @@ def add_connection_arguments(parser: argparse.ArgumentParser, timeout_s: float =
     )
 
 
-def router_endpoint(port: int | None) -> str:
-    return endpoint(port) if port else os.environ.get(ROUTER_ENV, endpoint(DEFAULT_PORT))
+class Target(msgspec.Struct, frozen=True, kw_only=True):
+    """The router a command talks to, as whom, and in which namespace."""
+
+    router: str
+    namespace: str
+    login: Credentials | None = None
+    run_id: str = ""
+
+
+def find_stack(args: argparse.Namespace) -> Target:
+    """Where the command's stack is (see the module's rules); CommandError if none."""
+    try:
+        if args.port is not None:
+            check_port(args.port)
+        if args.namespace is not None:
+            check_namespace(args.namespace)
+        if not (math.isfinite(args.timeout) and args.timeout > 0):
+            raise ConfigError(f"--timeout must be a positive number of seconds, got {args.timeout}")
+        if args.port is not None:
+            claim = stackinfo.claim_of(args.port)
+            if claim is not None:
+                return _target_of(claim, args.namespace)
+            return Target(router=endpoint(args.port), namespace=args.namespace or DEFAULT_NAMESPACE)
+        if info_file := os.environ.get(STACK_INFO_ENV):
+            return _target_of(_running(Path(info_file)), args.namespace)
+        if router := os.environ.get(ROUTER_ENV):
+            return Target(
+                router=router,
+                namespace=args.namespace or os.environ.get(NAMESPACE_ENV, DEFAULT_NAMESPACE),
+                login=credentials.from_environment(),
+            )
+        return _target_of(_running(CHECKOUT_STACK_INFO), args.namespace)
+    except ConfigError as error:
+        raise CommandError(str(error), EXIT_USAGE) from None
+
+
+def _running(info_file: Path) -> StackInfo:
+    info = stackinfo.read(info_file)
+    if info is None:
+        raise CommandError(
+            f"no stack started by this checkout is running ({info_file} names none alive): "
+            "start one with `refplan up` (or give --port)"
+        )
+    return info
+
+
+def _target_of(info: StackInfo, namespace: str | None) -> Target:
+    try:
+        login = credentials.load(Path(info.cli_credentials))
+    except ConfigError as error:
+        raise CommandError(f"the stack of run {info.run_id}: {error}") from None
+    return Target(
+        router=info.router, namespace=namespace or info.namespace, login=login, run_id=info.run_id
+    )
 
 
 def connect(args: argparse.Namespace, command: str) -> ZenohBus:
-    """A client session to the router; CommandError if none answers within `--timeout`."""
-    router = router_endpoint(args.port)
+    """A client session to the command's stack (`find_stack`), logged in as the CLI;
+    CommandError if its router does not let us in within `--timeout`."""
+    target = find_stack(args)
     config = zenoh_config_json(
-        mode="client", connect=[router], connect_timeout_ms=int(args.timeout * 1000)
+        mode="client",
+        connect=[target.router],
+        connect_timeout_ms=max(1, int(args.timeout * 1000)),
+        auth=target.login.zenoh_auth() if target.login else None,
     )
     try:
-        bus = ZenohBus(config, namespace=args.namespace, service=f"cli-{command}")
+        bus = ZenohBus(config, namespace=target.namespace, service=f"cli-{command}")
     except zenoh.ZError:
-        raise CommandError(f"no router on {router}: is `refplan up` running?") from None
-    bus.router = router  # type: ignore[attr-defined]
+        run = f" of run {target.run_id}" if target.run_id else ""
+        raise CommandError(
+            f"no router{run} on {target.router} let us in within {args.timeout:g} s: "
+            "is `refplan up` running?"
+        ) from None
+    bus.router = target.router  # type: ignore[attr-defined]
     return bus
 
 

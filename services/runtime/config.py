@@ -43,17 +43,42 @@ def endpoint(port: int, host: str = "127.0.0.1") -> str:
     return f"tcp/{host}:{port}"
 
 
+_NAMESPACE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
+
+
+def check_port(port: int) -> int:
+    """`port` if it is a TCP port number (1-65535); ConfigError naming it otherwise."""
+    if not 1 <= port <= 65535:
+        raise ConfigError(f"port must be 1-65535, got {port}")
+    return port
+
+
+def check_namespace(name: str) -> str:
+    """`name` if it is one key chunk of letters, digits, '-' and '_' (no '/', no Zenoh
+    wildcard `*`, `$` or `**`: a namespace selects one system, never several)."""
+    if not _NAMESPACE.fullmatch(name):
+        raise ConfigError(
+            f"namespace must be letters, digits, '-' or '_' (starting with a letter or digit), "
+            f"got {name!r}"
+        )
+    return name
+
+
 def zenoh_config_json(
     *,
     mode: str,
     connect: list[str] | None = None,
     listen: list[str] | None = None,
     connect_timeout_ms: int = -1,
+    auth: dict[str, Any] | None = None,
+    access_control: dict[str, Any] | None = None,
 ) -> str:
     """JSON5 text of a Zenoh config: explicit endpoints, multicast scouting off.
 
     A client waits `connect_timeout_ms` for its router (-1: forever, which suits a service
-    started before its router is up; a CLI should give up and say so)."""
+    started before its router is up; a CLI should give up and say so). `auth` is the
+    `transport` fragment of Zenoh's authentication (a client's user and password, or a
+    router's dictionary file); `access_control` the router's rules."""
     if mode not in ("router", "peer", "client"):
         raise ConfigError(f"zenoh mode must be router, peer or client, got {mode!r}")
     config: dict[str, Any] = {
@@ -64,17 +89,29 @@ def zenoh_config_json(
     }
     if mode == "client":
         config["connect"]["timeout_ms"] = connect_timeout_ms
+    if auth is not None:
+        config["transport"] = auth
+    if access_control is not None:
+        config["access_control"] = access_control
     return json.dumps(config)
 
 
 def client_config_json(router: str | None = None) -> str:
-    """The config of a service: a client of the router in $REFPLAN_ROUTER (or the default)."""
+    """The config of a service: a client of the router in $REFPLAN_ROUTER (or the default),
+    logged in with the credentials in $REFPLAN_CREDENTIALS when set (ConfigError naming
+    the file if they cannot be read)."""
+    from services.runtime import credentials  # it imports ConfigError from here
+
     router = router or os.environ.get(ROUTER_ENV) or endpoint(DEFAULT_PORT)
-    return zenoh_config_json(mode="client", connect=[router])
+    login = credentials.from_environment()
+    return zenoh_config_json(
+        mode="client", connect=[router], auth=login.zenoh_auth() if login else None
+    )
 
 
 def namespace() -> str:
-    return os.environ.get(NAMESPACE_ENV, "default")
+    """The namespace of this service's system ($REFPLAN_NAMESPACE, checked)."""
+    return check_namespace(os.environ.get(NAMESPACE_ENV, "default"))
 
 
 def load_toml(path: Path, config_type: type[T]) -> T:

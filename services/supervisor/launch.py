@@ -1,17 +1,38 @@
-"""`refplan up`: host the Zenoh router, run a stack under the supervisor, stop cleanly."""
+"""`refplan up`: host the Zenoh router, run a stack under the supervisor, stop cleanly.
+
+A run: choose the port (`ports`), make the run's folder `<recordings>/<run id>/` (0700)
+with fresh credentials for each service and the CLI, open the router with Zenoh's
+user/password authentication and the stack's access-control rules (`access`), write
+where the stack is (`services.runtime.stackinfo`), then start, watch and stop the
+services. The run-info file and the port claim are removed when the stack stops.
+"""
 
 from __future__ import annotations
 
 import datetime
 import logging
+import os
 import signal
 import sys
 import threading
 from pathlib import Path
 
-from schemas.supervisor import SUPERVISOR_STATUS
-from services.runtime.config import NAMESPACE_ENV, ROUTER_ENV, endpoint, zenoh_config_json
+import zenoh
+
+from schemas.supervisor import SUPERVISOR_STATUS, StatusQuery, SupervisorStatus
+from services.runtime import credentials, stackinfo
+from services.runtime.config import (
+    NAMESPACE_ENV,
+    ROUTER_ENV,
+    ConfigError,
+    check_namespace,
+    endpoint,
+    zenoh_config_json,
+)
 from services.runtime.zenoh_bus import ZenohBus
+from services.supervisor.access import access_control
+from services.supervisor.console import Console
+from services.supervisor.ports import PortTaken, choose_port
 from services.supervisor.stack import Stack, expand, load_stack
 from services.supervisor.supervisor import StartupError, Supervisor
 
@@ -32,18 +53,47 @@ def commands_of(stack: Stack, values: dict[str, str]) -> dict[str, list[str]]:
     return {s.name: expand(s.command, values) for s in stack.services}
 
 
+class StackRefused(RuntimeError):
+    """This stack cannot start here (its port or its checkout's run-info is taken)."""
+
+
 def run_up(
     stack_path: Path,
     *,
-    port: int,
+    port: int | None,
     namespace: str,
     recordings: Path,
-    say=lambda line: print(f"[refplan up] {line}", file=sys.stderr, flush=True),
+    console: Console | None = None,
 ) -> int:
-    """Run the stack until SIGINT/SIGTERM. Returns 0 after a clean stop, 1 if start-up failed."""
+    """Run the stack until SIGINT/SIGTERM. Returns 0 after a clean stop, 1 if start-up
+    failed. Raises ConfigError (bad stack, port or namespace) and StackRefused."""
+    console = console or Console(sys.stderr)
+    say = console.say
     stack = load_stack(stack_path)
+    check_namespace(namespace)
+    if any(s.name == credentials.CLI_USER for s in stack.services):
+        raise ConfigError(f"{stack_path}: a service may not be named {credentials.CLI_USER!r}")
+    info_path = stackinfo.checkout_info_path(recordings)
+    running = stackinfo.read(info_path)
+    if running is not None:
+        raise StackRefused(
+            f"a stack started from {running.checkout} with recordings in {recordings} "
+            f"already runs (run {running.run_id}, port {running.port}, supervisor pid "
+            f"{running.supervisor_pid}): stop it, or give another --recordings"
+        )
+    try:
+        port, note = choose_port(port)
+    except PortTaken as error:
+        raise StackRefused(str(error)) from None
+    if note:
+        say(note)
     run_id = new_run_id(stack.name)
-    recordings.mkdir(parents=True, exist_ok=True)
+    run_dir = recordings / run_id
+    run_dir.mkdir(parents=True, exist_ok=True)
+    run_dir.chmod(0o700)
+    console.open_log(run_dir / "supervisor.log")
+    users = [s.name for s in stack.services] + [credentials.CLI_USER]
+    logins = credentials.generate(run_dir, users)
     values = {
         "python": sys.executable,
         "root": str(REPO_ROOT),
@@ -53,6 +103,12 @@ def run_up(
     }
     commands = commands_of(stack, values)
     router = endpoint(port)
+    config = zenoh_config_json(
+        mode="router",
+        listen=[router],
+        auth={"auth": {"usrpwd": {"dictionary_file": str(credentials.dictionary_file(run_dir))}}},
+        access_control=access_control(namespace, users),
+    )
     stop = threading.Event()
 
     def on_signal(signum: int, _frame: object) -> None:
@@ -61,15 +117,47 @@ def run_up(
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    with ZenohBus(
-        zenoh_config_json(mode="router", listen=[router]), namespace=namespace, service="supervisor"
-    ) as bus:
+    try:
+        bus = ZenohBus(config, namespace=namespace, service="supervisor")
+    except zenoh.ZError as error:
+        raise StackRefused(f"cannot listen on {router}: {error}") from None
+    with bus:
+        info = stackinfo.StackInfo(
+            run_id=run_id,
+            stack=stack.name,
+            router=router,
+            port=port,
+            namespace=namespace,
+            run_dir=str(run_dir),
+            cli_credentials=str(logins[credentials.CLI_USER]),
+            supervisor_pid=os.getpid(),
+            supervisor_started=stackinfo.process_start_time(os.getpid()),
+            checkout=str(REPO_ROOT),
+        )
         env = {ROUTER_ENV: router, NAMESPACE_ENV: namespace, RUN_ID_ENV: run_id}
         supervisor = Supervisor(
-            stack, bus, commands=commands, env=env, run_id=run_id, on_change=say
+            stack,
+            bus,
+            commands=commands,
+            env=env,
+            child_env={
+                name: {credentials.CREDENTIALS_ENV: str(path)} for name, path in logins.items()
+            },
+            run_id=run_id,
+            on_change=say,
         )
-        bus.serve(SUPERVISOR_STATUS, lambda _query, _key: supervisor.status())
-        say(f"run {run_id}: router on {router}, namespace {namespace!r}, stack {stack_path}")
+
+        def status(_query: StatusQuery, _key: str) -> SupervisorStatus:
+            return supervisor.status()
+
+        bus.serve(SUPERVISOR_STATUS, status)
+        claim = stackinfo.claim_path(port)
+        for path in (claim, info_path):
+            stackinfo.write(path, info)
+        say(
+            f"run {run_id}: router on {router}, namespace {namespace!r}, stack {stack_path}; "
+            f"run folder {run_dir} (credentials in {credentials.credentials_dir(run_dir)})"
+        )
         code = 0
         try:
             supervisor.start()
@@ -80,7 +168,10 @@ def run_up(
             code = 1
         finally:
             supervisor.stop()
+            for path in (info_path, claim):
+                stackinfo.remove(path, info)
             # Closing the router must not keep a stopped stack's supervisor alive.
             signal.setitimer(signal.ITIMER_REAL, ROUTER_CLOSE_GRACE_S)
         say("stopped")
-        return code
+    console.close()
+    return code

@@ -80,12 +80,14 @@ class Supervisor:
         commands: dict[str, list[str]],
         env: dict[str, str],
         run_id: str,
+        child_env: dict[str, dict[str, str]] | None = None,
         on_change: Callable[[str], None] = lambda line: None,
     ) -> None:
         self.stack = stack
         self.bus = bus
         self.run_id = run_id
         self._env = {**os.environ, **env, SUPERVISOR_PID_ENV: str(os.getpid())}
+        self._child_env = child_env or {}
         self._order = start_order(stack)
         self.children = {s.name: Child(spec=s, command=commands[s.name]) for s in self._order}
         self._lock = threading.Lock()
@@ -105,7 +107,8 @@ class Supervisor:
 
     # -- process management (called on the supervisor's own thread) -----------------------
     def _spawn(self, child: Child) -> None:
-        env = {**self._env, **child.spec.env}
+        # The stack file's own env has the last word (a test may point one service elsewhere).
+        env = {**self._env, **self._child_env.get(child.spec.name, {}), **child.spec.env}
         child.process = subprocess.Popen(child.command, env=env, start_new_session=True)
         child.state = ServiceState.STARTING
         child.ready_since = None

@@ -135,6 +135,36 @@ def describe(pids: list[int]) -> str:
     return "; ".join(parts)
 
 
+@pytest.mark.parametrize("output", ["closed pipe", "full disk"])
+def test_the_stack_keeps_running_when_the_supervisors_output_fails(
+    tmp_path: Path, output: str
+) -> None:
+    """`refplan up | head -3`, or its log on a full disk: writes fail, the stack runs on."""
+    stack = tmp_path / "stack.toml"
+    stack.write_text(STACK)
+    with open("/dev/full", "w") as full:
+        up = Up(
+            tmp_path, stack, services=2, output=subprocess.PIPE if output == "closed pipe" else full
+        )
+    try:
+        if output == "closed pipe":
+            assert up.process.stdout is not None
+            up.process.stdout.readline()  # as `head -1` would, then it exits
+            up.process.stdout.close()
+        wait_for(up.all_ready, 30, "both services ready")
+        os.kill(up.services()["beta"]["pid"], signal.SIGKILL)  # the supervisor will say so
+        wait_for(
+            lambda: up.services().get("beta", {}).get("restarts") == 1 and up.all_ready(),
+            10,
+            "beta restarted by a supervisor that cannot write",
+        )
+        assert up.process.poll() is None
+        up.process.send_signal(signal.SIGTERM)
+        assert up.process.wait(10) == 0
+    finally:
+        up.close()
+
+
 def test_a_service_that_cannot_start_fails_start_up_with_its_name(tmp_path: Path) -> None:
     stack = tmp_path / "bad.toml"
     stack.write_text(

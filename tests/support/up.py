@@ -6,16 +6,22 @@ import json
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import psutil
 
-from services.runtime.config import ROUTER_ENV
-from tests.support.net import free_port
+from services.runtime import stackinfo
+from services.runtime.config import ROUTER_ENV, endpoint
+from services.runtime.stackinfo import StackInfo
+from services.runtime.zenoh_bus import ZenohBus
+from tests.support.net import client_bus, free_port
 
 
 class Up:
-    def __init__(self, tmp_path: Path, stack: Path, services: int) -> None:
+    def __init__(
+        self, tmp_path: Path, stack: Path, services: int, output: IO[Any] | int | None = None
+    ) -> None:
+        """`output`: where the supervisor writes (default: `tmp_path/up.log`, see `output()`)."""
         self.port = free_port()
         self.expected_services = services
         tmp_path.mkdir(parents=True, exist_ok=True)
@@ -34,7 +40,7 @@ class Up:
                 "--recordings",
                 str(self.recordings),
             ],
-            stdout=self.log,
+            stdout=self.log if output is None else output,
             stderr=subprocess.STDOUT,
         )
 
@@ -67,7 +73,18 @@ class Up:
             s["state"] == "ready" for s in services.values()
         )
 
+    def info(self) -> StackInfo:
+        """Where the running stack is (its port claim: run id, run folder, credentials)."""
+        info = stackinfo.claim_of(self.port)
+        assert info is not None, f"no live stack claims port {self.port}:\n{self.output()}"
+        return info
+
+    def client(self, user: str | None = None, service: str = "test-client") -> ZenohBus:
+        """A client of the stack logged in as the CLI, or as `user` (one of its services)."""
+        return client_bus(endpoint(self.port), service=service, user=user)
+
     def output(self) -> str:
+        """What the supervisor wrote (its services' stderr included)."""
         self.log.seek(0)
         return self.log.read()
 
