@@ -89,6 +89,11 @@ def claim_of(port: int) -> StackInfo | None:
     return read(claim_path(port))
 
 
+def live_run_ids() -> set[str]:
+    """The run ids of this user's stacks that run now (from their port claims)."""
+    return {info.run_id for path in claims_dir().glob("*.json") if (info := read(path)) is not None}
+
+
 def write(path: Path, info: StackInfo) -> None:
     """Write `info` to `path` atomically (a reader never sees half a file), mode 0600."""
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -6,7 +6,8 @@ Rules:
   Reading is not what needs guarding; writing is.
 - Only a topic's owners may publish on it; only a queryable's owners may declare it,
   receive its queries and reply; only its callers may query it and receive the replies.
-  `rpc/<service>`, `log/<service>` and `health/<service>` belong to that service alone.
+  `rpc/<service>`, `log/<service>` and `health/<service>` belong to that service alone
+  (the command line has none: it serves nothing, publishes nothing).
 - Default is deny: a key no rule names cannot be written by anyone. `OWNERS` holds one
   entry per topic of `schemas.catalogue.TOPICS` (a test checks that it stays so).
 - The supervisor hosts the router in its own process: its session is not subject to
@@ -111,8 +112,9 @@ def _rules_of(user: str, namespace: str) -> list[dict[str, Any]]:
     publishes, serves, calls, tokens = [], [], [], []
     for topic in TOPICS:
         access = OWNERS[topic.path]
-        owned = user in access.owners or SELF in access.owners
-        key = _key(topic, namespace, user if SELF in access.owners else None)
+        own_key = SELF in access.owners and user != CLI_USER  # the CLI serves nothing
+        owned = user in access.owners or own_key
+        key = _key(topic, namespace, user if own_key else None)
         match topic.kind:
             case Kind.PUB if owned:
                 publishes.append(key)

@@ -32,21 +32,31 @@ from services.runtime.config import (
 from services.runtime.zenoh_bus import ZenohBus
 from services.supervisor.access import access_control
 from services.supervisor.console import Console
-from services.supervisor.ports import PortTaken, choose_port
+from services.supervisor.ports import PortTaken, choose_port, free_port
 from services.supervisor.stack import Stack, expand, load_stack
 from services.supervisor.supervisor import StartupError, Supervisor
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 RUN_ID_ENV = "REFPLAN_RUN_ID"
+PORT_ATTEMPTS = 3
 ROUTER_CLOSE_GRACE_S = 3.0  # then SIGALRM's default action ends the process
 
 log = logging.getLogger("refplan.up")
 
 
-def new_run_id(stack: str) -> str:
-    """`<UTC time>_<stack>`: names the run and its recording (wall time names, never decides)."""
+def new_run_id(stack: str, recordings: Path) -> str:
+    """`<UTC time>_<stack>`: names the run and its recording (wall time names, never
+    decides). A name already used in `recordings` or by a live stack of this user (one
+    started earlier within the same second) gets `-2`, `-3`, ... after the time. Two
+    stacks starting at the same instant may still share a name: ports, pids and run
+    folders tell them apart."""
     now = datetime.datetime.now(datetime.UTC)
-    return f"{now:%Y%m%dT%H%M%SZ}_{stack}"
+    taken = stackinfo.live_run_ids()
+    for suffix in ("", *(f"-{n}" for n in range(2, 100))):
+        run_id = f"{now:%Y%m%dT%H%M%SZ}{suffix}_{stack}"
+        if run_id not in taken and not (recordings / run_id).exists():
+            return run_id
+    raise StackRefused(f"no free run id for stack {stack!r} at {now:%Y%m%dT%H%M%SZ}")
 
 
 def commands_of(stack: Stack, values: dict[str, str]) -> dict[str, list[str]]:
@@ -81,13 +91,14 @@ def run_up(
             f"already runs (run {running.run_id}, port {running.port}, supervisor pid "
             f"{running.supervisor_pid}): stop it, or give another --recordings"
         )
+    requested = port
     try:
-        port, note = choose_port(port)
+        port, note = choose_port(requested)
     except PortTaken as error:
         raise StackRefused(str(error)) from None
     if note:
         say(note)
-    run_id = new_run_id(stack.name)
+    run_id = new_run_id(stack.name, recordings)
     run_dir = recordings / run_id
     run_dir.mkdir(parents=True, exist_ok=True)
     run_dir.chmod(0o700)
@@ -102,13 +113,8 @@ def run_up(
         "run_id": run_id,
     }
     commands = commands_of(stack, values)
-    router = endpoint(port)
-    config = zenoh_config_json(
-        mode="router",
-        listen=[router],
-        auth={"auth": {"usrpwd": {"dictionary_file": str(credentials.dictionary_file(run_dir))}}},
-        access_control=access_control(namespace, users),
-    )
+    auth = {"auth": {"usrpwd": {"dictionary_file": str(credentials.dictionary_file(run_dir))}}}
+    rules = access_control(namespace, users)
     stop = threading.Event()
 
     def on_signal(signum: int, _frame: object) -> None:
@@ -117,10 +123,19 @@ def run_up(
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    try:
-        bus = ZenohBus(config, namespace=namespace, service="supervisor")
-    except zenoh.ZError as error:
-        raise StackRefused(f"cannot listen on {router}: {error}") from None
+    for attempt in range(PORT_ATTEMPTS):
+        router = endpoint(port)
+        config = zenoh_config_json(mode="router", listen=[router], auth=auth, access_control=rules)
+        try:
+            bus = ZenohBus(config, namespace=namespace, service="supervisor")
+            break
+        except zenoh.ZError as error:
+            # Another `refplan up` may have taken the port between our check and our bind;
+            # a port we chose ourselves is then chosen again.
+            if requested is not None or attempt + 1 == PORT_ATTEMPTS:
+                raise StackRefused(f"cannot listen on {router}: {error}") from None
+            port = free_port()
+            say(f"{router} was taken meanwhile; using port {port}")
     with bus:
         info = stackinfo.StackInfo(
             run_id=run_id,

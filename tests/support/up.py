@@ -1,8 +1,14 @@
-"""`refplan up` of a stack in a subprocess, on a free port, with `refplan status` queries."""
+"""`refplan up` of a stack in a subprocess, on a free port, with `refplan status` queries.
+
+The CLI finds the stack as a user's would: through the run-info file its supervisor
+writes (`<recordings>/.stack.json`, named by $REFPLAN_STACK_INFO since tests record to
+their own folder); bus clients log in with the run's credentials (`client`)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -12,21 +18,31 @@ import psutil
 
 from services.runtime import stackinfo
 from services.runtime.config import ROUTER_ENV, endpoint
-from services.runtime.stackinfo import StackInfo
+from services.runtime.stackinfo import STACK_INFO_ENV, StackInfo
 from services.runtime.zenoh_bus import ZenohBus
 from tests.support.net import client_bus, free_port
 
 
 class Up:
     def __init__(
-        self, tmp_path: Path, stack: Path, services: int, output: IO[Any] | int | None = None
+        self,
+        tmp_path: Path,
+        stack: Path,
+        services: int,
+        output: IO[Any] | int | None = None,
+        port: int | None = 0,
     ) -> None:
-        """`output`: where the supervisor writes (default: `tmp_path/up.log`, see `output()`)."""
-        self.port = free_port()
+        """`output`: where the supervisor writes (default: `tmp_path/up.log`, see `output()`).
+        `port`: 0 for a free one given as `--port`; None to give no `--port` (the
+        supervisor chooses; `port` is then read from the run-info file)."""
+        self._port = free_port() if port == 0 else port
         self.expected_services = services
         tmp_path.mkdir(parents=True, exist_ok=True)
         self.recordings = tmp_path / "recordings"
+        self.stack_info = stackinfo.checkout_info_path(self.recordings)
+        self.env = {**os.environ, STACK_INFO_ENV: str(self.stack_info)}
         self.log = (tmp_path / "up.log").open("w+")
+        port_argument = [] if self._port is None else ["--port", str(self._port)]
         self.process = subprocess.Popen(
             [
                 sys.executable,
@@ -35,8 +51,7 @@ class Up:
                 "up",
                 "--stack",
                 str(stack),
-                "--port",
-                str(self.port),
+                *port_argument,
                 "--recordings",
                 str(self.recordings),
             ],
@@ -44,23 +59,26 @@ class Up:
             stderr=subprocess.STDOUT,
         )
 
-    def status(self) -> dict[str, Any] | None:
-        result = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "services.cli.main",
-                "status",
-                "--port",
-                str(self.port),
-                "--json",
-                "--timeout",
-                "2",
-            ],
+    @property
+    def port(self) -> int:
+        if self._port is None:
+            info = stackinfo.read(self.stack_info)
+            assert info is not None, f"no live {self.stack_info}:\n{self.output()}"
+            self._port = info.port
+        return self._port
+
+    def cli(self, *argv: str, timeout_s: float = 60) -> subprocess.CompletedProcess[str]:
+        """`refplan <argv>` as a process that finds this stack by its run-info file."""
+        return subprocess.run(
+            [sys.executable, "-m", "services.cli.main", *argv],
+            env=self.env,
             capture_output=True,
             text=True,
-            timeout=30,
+            timeout=timeout_s,
         )
+
+    def status(self) -> dict[str, Any] | None:
+        result = self.cli("status", "--json", "--timeout", "2", timeout_s=30)
         return json.loads(result.stdout) if result.returncode == 0 else None
 
     def services(self) -> dict[str, dict[str, Any]]:
@@ -90,10 +108,15 @@ class Up:
 
     def children(self) -> list[psutil.Process]:
         """Processes of this run's services, found by the router endpoint they were given."""
-        return [p for p in psutil.process_iter() if str(self.port) in _router_of(p)]
+        if self._port is None:
+            return []
+        return [p for p in psutil.process_iter() if _router_of(p).endswith(f":{self._port}")]
 
     def close(self) -> None:
         """Kill whatever is left (a failed test must not leave processes behind)."""
+        if self._port is None and self.process.poll() is None:
+            with contextlib.suppress(AssertionError):
+                _ = self.port  # to find the children by their router once it is dead
         if self.process.poll() is None:
             self.process.kill()
         self.process.wait()
