@@ -8,7 +8,7 @@ import sys
 from collections.abc import Callable
 from typing import TypeVar
 
-from services.bench import goals_bench, sim_bench, steps_bench
+from services.bench import bus_bench, goals_bench, sim_bench, steps_bench
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 
@@ -157,6 +157,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sim.add_argument("--rate", choices=["max"], default="max", help="only max for now")
     sim.add_argument("--json", action="store_true", help="print the figures as JSON")
     sim.set_defaults(_bench=lambda args: sim_bench.run(args.camera, progress=_progress))
+
+    bus = sub.add_parser(
+        "bus",
+        help="request/reply latency and publish throughput, open router vs authenticated+ACL",
+        description=bus_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    bus.add_argument("--round-trips", type=_positive(int), default=bus_bench.DEFAULT_ROUND_TRIPS)
+    bus.add_argument("--messages", type=_positive(int), default=bus_bench.DEFAULT_MESSAGES)
+    bus.add_argument("--rounds", type=_positive(int), default=bus_bench.DEFAULT_ROUNDS)
+    bus.add_argument("--json", action="store_true", help="print the figures as JSON")
+    bus.set_defaults(
+        _bench=lambda args: bus_bench.run(
+            args.round_trips, args.messages, args.rounds, progress=_progress
+        )
+    )
 
 
 def _progress(line: str) -> None:

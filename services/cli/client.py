@@ -33,7 +33,7 @@ import zenoh
 from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.errors import ErrorCode
 from services.runtime import credentials, stackinfo
-from services.runtime.bus import RequestError
+from services.runtime.bus import Bus, RequestError
 from services.runtime.config import (
     NAMESPACE_ENV,
     ROUTER_ENV,
@@ -160,16 +160,16 @@ def connect(args: argparse.Namespace, command: str) -> ZenohBus:
     try:
         bus = ZenohBus(config, namespace=target.namespace, service=f"cli-{command}")
     except zenoh.ZError:
-        run = f" of run {target.run_id}" if target.run_id else ""
+        run = f"run {target.run_id}, " if target.run_id else ""
         raise CommandError(
-            f"no router{run} on {target.router} let us in within {args.timeout:g} s: "
-            "is `refplan up` running?"
+            f"no router on {target.router}: is `refplan up` running? "
+            f"({run}none let us in within {args.timeout:g} s)"
         ) from None
     bus.router = target.router  # type: ignore[attr-defined]
     return bus
 
 
-def request(bus: ZenohBus, topic: Topic, message: Any, service: str, timeout_s: float) -> Any:
+def request(bus: Bus, topic: Topic[Any, Any], message: Any, service: str, timeout_s: float) -> Any:
     """`bus.request`, with a refusal or silence turned into a CommandError that names
     the service, the key and the router."""
     try:

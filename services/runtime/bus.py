@@ -23,7 +23,7 @@ import queue
 import threading
 import time
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, Self, TypeVar
 
 from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.errors import ErrorCode, ErrorReply
@@ -332,7 +332,7 @@ class Bus(abc.ABC):
         self.dispatcher.close()
         self._close_transport()
 
-    def __enter__(self) -> Bus:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -21,7 +21,6 @@ import tempfile
 from pathlib import Path
 
 import msgspec
-import psutil
 
 STACK_INFO_ENV = "REFPLAN_STACK_INFO"
 STACK_INFO_NAME = ".stack.json"
@@ -36,7 +35,7 @@ class StackInfo(msgspec.Struct, frozen=True, kw_only=True):
     run_dir: str
     cli_credentials: str  # path of the command line's credentials file
     supervisor_pid: int
-    supervisor_started: float  # the supervisor process's start time (psutil), against pid reuse
+    supervisor_started: int  # its start time in clock ticks since boot, against pid reuse
     checkout: str  # the repository the supervisor ran from
 
 
@@ -58,20 +57,24 @@ def claim_path(port: int) -> Path:
     return claims_dir() / f"{port}.json"
 
 
-def process_start_time(pid: int) -> float:
-    return float(psutil.Process(pid).create_time())
+def _stat_fields(pid: int) -> list[str]:
+    """The fields of /proc/<pid>/stat after the command name (which may hold spaces)."""
+    text = Path(f"/proc/{pid}/stat").read_text()
+    return text[text.rindex(")") + 2 :].split()
+
+
+def process_start_time(pid: int) -> int:
+    """When process `pid` started, in clock ticks since boot (field 22 of its stat)."""
+    return int(_stat_fields(pid)[19])
 
 
 def is_alive(info: StackInfo) -> bool:
-    """Whether the supervisor that wrote `info` still runs (not a reused pid)."""
+    """Whether the supervisor that wrote `info` still runs (not a reused pid, no zombie)."""
     try:
-        process = psutil.Process(info.supervisor_pid)
-        return (
-            process.status() != psutil.STATUS_ZOMBIE
-            and abs(process.create_time() - info.supervisor_started) < 0.01
-        )
-    except psutil.Error:
+        fields = _stat_fields(info.supervisor_pid)
+    except (OSError, ValueError):
         return False
+    return fields[0] != "Z" and int(fields[19]) == info.supervisor_started
 
 
 def read(path: Path) -> StackInfo | None:

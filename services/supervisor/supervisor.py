@@ -163,7 +163,9 @@ class Supervisor:
                 child.restarts += 1
                 self._spawn(child)
             return
-        code = process.poll() if process else None
+        if process is None:
+            return
+        code = process.poll()
         if code is not None:
             self._on_exit(child, code, now)
         elif child.alive and child.state != ServiceState.READY:
@@ -172,10 +174,10 @@ class Supervisor:
             child.failed_starts = 0
             self._say(
                 f"{child.spec.name} ready again (pid {process.pid}, restart {child.restarts})"
-            )  # type: ignore[union-attr]
+            )
         elif not child.alive and child.state == ServiceState.READY:
             child.state = ServiceState.UNHEALTHY
-            self._say(f"{child.spec.name} lost its liveliness token (pid {process.pid})")  # type: ignore[union-attr]
+            self._say(f"{child.spec.name} lost its liveliness token (pid {process.pid})")
         if child.ready_since is not None and now - child.ready_since > BACKOFF_RESET_S:
             child.backoff_s = BACKOFF_INITIAL_S
 

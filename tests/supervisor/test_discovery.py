@@ -92,7 +92,7 @@ def test_without_a_stack_of_this_checkout_the_cli_says_so(tmp_path: Path) -> Non
     (tmp_path / ".stack.json").write_text(
         '{"run_id": "old", "stack": "s", "router": "tcp/127.0.0.1:1", "port": 1,'
         ' "namespace": "default", "run_dir": "/nonexistent", "cli_credentials": "/x",'
-        ' "supervisor_pid": 1, "supervisor_started": 0.0, "checkout": "/"}'
+        ' "supervisor_pid": 1, "supervisor_started": 0, "checkout": "/"}'
     )
     stale = refplan("state", env=env)
     assert stale.returncode == 1 and "no stack" in one_line(stale.stderr)
