@@ -8,6 +8,10 @@ Rules:
   receive its queries and reply; only its callers may query it and receive the replies.
   `rpc/<service>`, `log/<service>` and `health/<service>` belong to that service alone
   (the command line has none: it serves nothing, publishes nothing).
+- Publishers keep a cache of their last samples (Zenoh's advanced publishers, see
+  `ZenohBus.put_raw`) under `<key>/@adv/...`, which `**` does not match (a chunk that
+  starts with `@` matches only itself): a key's owners may serve that cache, and every
+  user may fetch from it (a restarted recorder does) and watch it.
 - Default is deny: a key no rule names cannot be written by anyone. `OWNERS` holds one
   entry per topic of `schemas.catalogue.TOPICS` (a test checks that it stays so).
 - The supervisor hosts the router in its own process: its session is not subject to
@@ -27,11 +31,12 @@ from schemas.catalogue import TOPICS
 from schemas.clock import CLOCK
 from schemas.disturb import SIM_DISTURB
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL
-from schemas.goals import GOALS_MENU, GOALS_SESSION
+from schemas.goals import GOALS_MENU, GOALS_SESSION, GOALS_SESSION_OWNER
 from schemas.health import HEALTH
 from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
+from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
@@ -43,6 +48,7 @@ EVERYONE = "<everyone>"
 SUPERVISOR = "supervisor"  # the router's own session: not a user, listed for the reader
 ROBOT = ("skills", "sim")  # today the symbolic skill server; the SAPIEN simulation next
 PERCEPTION = "perception"
+CACHE = "@adv"  # the chunk under which Zenoh's advanced publishers serve their caches
 
 
 class Access(msgspec.Struct, frozen=True, kw_only=True):
@@ -67,10 +73,13 @@ OWNERS: dict[str, Access] = {
     KB_UPDATE.path: Access(owners=("kb",), callers=(*ROBOT, PERCEPTION)),
     GOALS_SESSION.path: Access(owners=("goals",), callers=(CLI_USER,)),
     GOALS_MENU.path: Access(owners=("goals",)),
+    GOALS_SESSION_OWNER.path: Access(owners=(CLI_USER,)),  # a session's client holds it
     PLANNER_PLAN.path: Access(owners=("planner",), callers=("executor", CLI_USER)),
     EXECUTOR_GOAL.path: Access(owners=("executor",), callers=(CLI_USER, "goals")),
     EXECUTOR_EVENTS.path: Access(owners=("executor",)),
     SUPERVISOR_STATUS.path: Access(owners=(SUPERVISOR,), callers=(CLI_USER,)),
+    RECORDER_STATUS.path: Access(owners=("recorder",)),
+    RECORDER_STATUS_QUERY.path: Access(owners=("recorder",), callers=(EVERYONE,)),
     RPC_EXCHANGE.path: Access(owners=(SELF,)),
     HEALTH.path: Access(owners=(SELF,)),
     LOG.path: Access(owners=(SELF,)),
@@ -81,11 +90,18 @@ def access_control(namespace: str, users: Iterable[str]) -> dict[str, Any]:
     """The router's `access_control` config for `users` of a system in `namespace`."""
     users = list(users)
     root = f"{KEY_ROOT}/{namespace}"
+    everything = [f"{root}/**", f"{root}/**/{CACHE}/**"]
     shared = [
         _rule("read", ["ingress"], ["declare_subscriber", "declare_liveliness_subscriber",
-                                    "liveliness_query"], [f"{root}/**"]),
+                                    "liveliness_query"], everything),
         _rule("receive", ["egress"], ["put", "declare_subscriber", "declare_queryable",
-                                      "liveliness_token"], [f"{root}/**"]),
+                                      "liveliness_token"], everything),
+        # History queries: a recorder asks `<its pattern>/@adv/**`, wider than any one
+        # cache, so every user may be asked; only owners may answer (`<user>-cache`),
+        # with samples under the published key itself.
+        _rule("fetch-history", ["ingress"], ["query"], [f"{root}/**/{CACHE}/**"]),
+        _rule("history-asked", ["egress"], ["query"], [f"{root}/**/{CACHE}/**"]),
+        _rule("history", ["egress"], ["reply"], everything),
     ]  # fmt: skip
     rules = list(shared)
     policies = []
@@ -125,8 +141,16 @@ def _rules_of(user: str, namespace: str) -> list[dict[str, Any]]:
                     calls.append(key)
             case Kind.LIVELINESS if owned:
                 tokens.append(key)
+    caches = [f"{key}/{CACHE}/**" for key in publishes]
     return [
         _rule(f"{user}-publish", ["ingress"], ["put"], publishes),
+        _rule(
+            f"{user}-cache",
+            ["ingress"],
+            ["declare_queryable", "reply", "put", "liveliness_token"],
+            caches,
+        ),
+        _rule(f"{user}-history", ["ingress"], ["reply"], publishes),
         _rule(f"{user}-serve", ["ingress"], ["declare_queryable", "reply"], serves),
         _rule(f"{user}-served", ["egress"], ["query"], serves),
         _rule(f"{user}-call", ["ingress"], ["query"], calls),

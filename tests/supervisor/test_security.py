@@ -149,3 +149,21 @@ def test_the_cli_reads_what_a_user_needs(up: Up) -> None:
     assert "cup1" in result.stdout
     status = up.cli("status", "--timeout", "5")
     assert status.returncode == 0 and up.info().run_id in status.stdout, status.stderr
+
+
+def test_a_restarted_recorder_still_fetches_the_publishers_history(up: Up) -> None:
+    """Publishers' caches live under `<key>/@adv/...`, which the rules name explicitly:
+    a second recorder session (as after a restart) gets the kb's state from its cache."""
+    from services.recorder.capture import capture
+
+    got: list[tuple[str, object]] = []
+    with up.client(user="recorder") as recorder:
+        declared = capture(recorder, "refplan/default/**", lambda k, p, o: got.append((k, o)))
+        try:
+            wait_for(
+                lambda: any(k.endswith("kb/state") and o is not None for k, o in got),
+                10,
+                "the kb's state from its publisher's cache",
+            )
+        finally:
+            declared.undeclare()
