@@ -80,12 +80,14 @@ class Supervisor:
         commands: dict[str, list[str]],
         env: dict[str, str],
         run_id: str,
+        child_env: dict[str, dict[str, str]] | None = None,
         on_change: Callable[[str], None] = lambda line: None,
     ) -> None:
         self.stack = stack
         self.bus = bus
         self.run_id = run_id
         self._env = {**os.environ, **env, SUPERVISOR_PID_ENV: str(os.getpid())}
+        self._child_env = child_env or {}
         self._order = start_order(stack)
         self.children = {s.name: Child(spec=s, command=commands[s.name]) for s in self._order}
         self._lock = threading.Lock()
@@ -105,7 +107,8 @@ class Supervisor:
 
     # -- process management (called on the supervisor's own thread) -----------------------
     def _spawn(self, child: Child) -> None:
-        env = {**self._env, **child.spec.env}
+        # The stack file's own env has the last word (a test may point one service elsewhere).
+        env = {**self._env, **self._child_env.get(child.spec.name, {}), **child.spec.env}
         child.process = subprocess.Popen(child.command, env=env, start_new_session=True)
         child.state = ServiceState.STARTING
         child.ready_since = None
@@ -160,7 +163,9 @@ class Supervisor:
                 child.restarts += 1
                 self._spawn(child)
             return
-        code = process.poll() if process else None
+        if process is None:
+            return
+        code = process.poll()
         if code is not None:
             self._on_exit(child, code, now)
         elif child.alive and child.state != ServiceState.READY:
@@ -169,10 +174,10 @@ class Supervisor:
             child.failed_starts = 0
             self._say(
                 f"{child.spec.name} ready again (pid {process.pid}, restart {child.restarts})"
-            )  # type: ignore[union-attr]
+            )
         elif not child.alive and child.state == ServiceState.READY:
             child.state = ServiceState.UNHEALTHY
-            self._say(f"{child.spec.name} lost its liveliness token (pid {process.pid})")  # type: ignore[union-attr]
+            self._say(f"{child.spec.name} lost its liveliness token (pid {process.pid})")
         if child.ready_since is not None and now - child.ready_since > BACKOFF_RESET_S:
             child.backoff_s = BACKOFF_INITIAL_S
 
