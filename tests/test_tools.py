@@ -16,7 +16,7 @@ REPO = Path(__file__).resolve().parents[1]
     [
         ["ruff", "check", "schemas", "services", "tests"],
         ["ruff", "format", "--check", "schemas", "services", "tests"],
-        ["mypy"],  # files and strictness from pyproject.toml: schemas/ and services/runtime/
+        ["mypy"],  # files and strictness from pyproject.toml: schemas/ and services/
     ],
     ids=["ruff", "format", "mypy"],
 )
