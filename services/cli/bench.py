@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
 from collections.abc import Callable
+from pathlib import Path
 from typing import TypeVar
 
-from services.bench import bus_bench, goals_bench, sim_bench, steps_bench
+from services.bench import bus_bench, faults_bench, goals_bench, sim_bench, steps_bench
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 
@@ -173,6 +175,61 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             args.round_trips, args.messages, args.rounds, progress=_progress
         )
     )
+
+    faults = sub.add_parser(
+        "faults",
+        help="kill each service of the closed-loop stack at three moments of the fetch goal",
+        description=faults_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    faults.add_argument(
+        "--services",
+        type=_names(faults_bench.SERVICES),
+        default=list(faults_bench.SERVICES),
+        help="comma-separated victims (default: " + ",".join(faults_bench.SERVICES) + ")",
+    )
+    faults.add_argument(
+        "--moments",
+        type=_names(tuple(m.value for m in faults_bench.Moment)),
+        default=[m.value for m in faults_bench.Moment],
+        help="comma-separated moments (default: approach,grasp,carry)",
+    )
+    faults.add_argument(
+        "--step-period-s",
+        type=_positive(float),
+        default=faults_bench.DEFAULT_STEP_PERIOD_S,
+        help="wall seconds per robot step (default: %(default)s; real time is 0.05)",
+    )
+    faults.add_argument(
+        "--dir", type=Path, default=None, help="keep each run's stack, log and recording here"
+    )
+    faults.add_argument("--json", action="store_true", help="print the rows as JSON")
+    faults.set_defaults(_bench=_run_faults)
+
+
+def _names(known: tuple[str, ...]) -> Callable[[str], list[str]]:
+    def parse(text: str) -> list[str]:
+        names = [n.strip() for n in text.split(",") if n.strip()]
+        unknown = [n for n in names if n not in known]
+        if unknown or not names:
+            raise argparse.ArgumentTypeError(
+                f"unknown {', '.join(map(repr, unknown)) or 'empty list'} (known: {', '.join(known)})"
+            )
+        return names
+
+    return parse
+
+
+def _run_faults(args: argparse.Namespace) -> object:
+    moments = [faults_bench.Moment(m) for m in args.moments]
+    if args.dir is not None:
+        return faults_bench.run(
+            args.services, moments, args.dir, args.step_period_s, progress=_progress
+        )
+    with tempfile.TemporaryDirectory(prefix="refplan-faults-") as folder:
+        return faults_bench.run(
+            args.services, moments, Path(folder), args.step_period_s, progress=_progress
+        )
 
 
 def _progress(line: str) -> None:

@@ -100,3 +100,47 @@ def expand(command: list[str], values: dict[str, str]) -> list[str]:
             f"unknown placeholder {{{error.args[0]}}} in command {command!r} "
             f"(known: {', '.join(sorted(values))})"
         ) from None
+
+
+def dump_stack(stack: Stack) -> str:
+    """The TOML text of `stack` (read back by `load_stack` as the same stack), for tools
+    that derive a stack from a shipped one (e.g. a faster clock for a benchmark)."""
+    lines = [f"name = {_toml(stack.name)}", f"stop_grace_s = {_toml(stack.stop_grace_s)}"]
+    for service in stack.services:
+        lines += ["", "[[services]]"]
+        for field in msgspec.structs.fields(ServiceSpec):
+            value = getattr(service, field.name)
+            if field.name != "env":
+                lines.append(f"{field.name} = {_toml(value)}")
+        if service.env:
+            lines.append("[services.env]")
+            lines += [f"{_toml(k)} = {_toml(v)}" for k, v in sorted(service.env.items())]
+    return "\n".join(lines) + "\n"
+
+
+def with_arguments(stack: Stack, extra: dict[str, list[str]]) -> Stack:
+    """`stack` with `extra[name]` appended to the command of each service so named; a name
+    the stack lacks is an error naming it."""
+    unknown = set(extra) - {s.name for s in stack.services}
+    if unknown:
+        raise ConfigError(f"stack {stack.name!r} has no service {', '.join(sorted(unknown))}")
+    return msgspec.structs.replace(
+        stack,
+        services=[
+            msgspec.structs.replace(s, command=[*s.command, *extra.get(s.name, [])])
+            for s in stack.services
+        ],
+    )
+
+
+def _toml(value: object) -> str:
+    match value:
+        case bool():
+            return "true" if value else "false"
+        case int() | float():
+            return repr(value)
+        case str():
+            return msgspec.json.encode(value).decode()  # a JSON string is a TOML basic string
+        case list():
+            return "[" + ", ".join(_toml(v) for v in value) + "]"
+    raise TypeError(f"no TOML form for {value!r}")

@@ -88,3 +88,16 @@ def test_unknown_placeholder_is_named() -> None:
 )
 def test_shipped_stacks_are_valid(path: Path) -> None:
     load_stack(path)
+
+
+def test_a_dumped_stack_reads_back_as_the_same_stack(tmp_path: Path) -> None:
+    from services.supervisor.stack import dump_stack, with_arguments
+
+    shipped = load_stack(REPO / "deploy" / "stacks" / "closed-loop.toml")
+    derived = with_arguments(shipped, {"skills": ["--step-period-s", "0.01"]})
+    path = tmp_path / "derived.toml"
+    path.write_text(dump_stack(derived))
+    assert load_stack(path) == derived
+    assert derived.services[-2].command[-2:] == ["--step-period-s", "0.01"]
+    with pytest.raises(ConfigError, match="no service sim"):
+        with_arguments(shipped, {"sim": []})
