@@ -98,16 +98,25 @@ class RunningStack:
     def bus(self) -> ZenohBus:
         """A client session logged in as the command line (made once)."""
         if self._bus is None:
-            info = self.info()
-            login = credentials.load(Path(info.cli_credentials))
-            config = zenoh_config_json(
-                mode="client",
-                connect=[info.router],
-                connect_timeout_ms=5000,
-                auth=login.zenoh_auth(),
-            )
-            self._bus = ZenohBus(config, namespace=info.namespace, service="bench")
+            self._bus = self.session_as(credentials.CLI_USER, "bench")
         return self._bus
+
+    def session_as(self, user: str, service: str) -> ZenohBus:
+        """A new client session logged in as `user` of this run (the CLI, or a service a
+        test poses as); the caller closes it."""
+        info = self.info()
+        login_file = (
+            Path(info.cli_credentials)
+            if user == credentials.CLI_USER
+            else credentials.credentials_file(Path(info.run_dir), user)
+        )
+        config = zenoh_config_json(
+            mode="client",
+            connect=[info.router],
+            connect_timeout_ms=5000,
+            auth=credentials.load(login_file).zenoh_auth(),
+        )
+        return ZenohBus(config, namespace=info.namespace, service=service)
 
     def status(self) -> SupervisorStatus | None:
         try:
