@@ -1,12 +1,12 @@
 """The fault campaign: every service of the closed-loop stack killed at three moments of
 the paper's disturbed fetch goal, and what the system made of it.
 
-For each victim and moment, a fresh `refplan up` of the shipped closed-loop stack (the
+For each victim and moment, a fresh refplan up of the shipped closed-loop stack (the
 symbolic robot, its clock sped up by --step-period-s, the paper's disturbance: the cup is
 moved to the other shelf as the grasp starts) gets the goal "the cup on the dining
 table". When the moment comes, the victim is killed with SIGKILL; the supervisor restarts
-it. Moments: `approach` (the first step, driving to the left shelf, starts), `grasp`
-(the grasp starts, as the disturbance fires), `carry` (the robot starts to drive to the
+it. Moments: approach (the first step, driving to the left shelf, starts), grasp
+(the grasp starts, as the disturbance fires), carry (the robot starts to drive to the
 kitchen with the cup).
 
 Per run:
@@ -16,7 +16,7 @@ Per run:
   steps             steps started (5 planned; the disturbance costs 2)
   survivors         processes of the run alive after the stack was stopped (none, ideally)
   events_missing    execution events the client saw that the recording lacks
-  replay            same, different, or why it could not replay (`refplan replay`)
+  replay            same, different, or why it could not replay (refplan replay)
 """
 
 from __future__ import annotations

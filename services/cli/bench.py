@@ -17,7 +17,7 @@ from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 Number = TypeVar("Number", int, float)
 
 NAME = "bench"
-HELP = "Run a benchmark: goal-menu timings vs Fast Downward, or menu steps vs optimal."
+HELP = "Run a benchmark: goal menus, menu steps, the simulation, the bus, the fault campaign."
 
 GOALS_DESCRIPTION = """\
 Goal-menu timings per world size, against Fast Downward's grounding.

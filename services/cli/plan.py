@@ -36,7 +36,7 @@ from services.cli.goal_args import (
     check_goal_arguments,
     goal_from_args,
 )
-from services.cli.render import plan_text
+from services.cli.render import goal_text, plan_text
 from services.pddl.fast_downward import MAX_TIME_LIMIT_S, wall_deadline_s
 
 NAME = "plan"
@@ -114,8 +114,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(msgspec.json.encode(reply).decode())
     else:
-        if goal.pddl:
-            print(f"goal: {goal.pddl}")
+        print(f"goal: {goal_text(goal)}")
         print(plan_text(reply))
     return exit_code_of(reply.outcome)
 

@@ -91,6 +91,7 @@ def test_plan_asks_the_planner_from_the_current_revision(services: Services) -> 
     assert [s["action"] for s in reply["steps"]][-1] == "drop"
     either = services.cli("plan", "--action", "drop", "--arg", "?f=shelf-right,dining-table")
     assert "solved at revision 0: 4 steps" in either.stdout  # the cheaper of the two
+    assert "goal: drop: " in either.stdout and "choice-" not in either.stdout  # no internals
     holds = services.cli("plan", "(= (position cup1) shelf-left)")
     assert holds.returncode == 0 and "goal_holds at revision 0" in holds.stdout
     invalid = services.cli("plan", "(= (position cup9) shelf-left)")
