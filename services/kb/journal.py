@@ -27,6 +27,7 @@ import msgspec
 
 from schemas.world import Fact, WorldDelta, WorldState
 from services.kb.errors import JournalWriteError
+from services.runtime.durable import append_line, drop_torn_tail, write_durably
 
 log = logging.getLogger("refplan.kb.journal")
 
@@ -54,7 +55,7 @@ class Journal:
         self._journal_path = folder / "journal.jsonl"
         self._snapshot_path = folder / "snapshot.json"
         self._running_path = folder / "running.json"
-        _drop_torn_tail(self._journal_path)
+        drop_torn_tail(self._journal_path)
         # Unbuffered: a failed write leaves no bytes in a Python buffer for a later flush.
         self._file = self._journal_path.open("ab", buffering=0)
         self._good_size = self._journal_path.stat().st_size
@@ -79,19 +80,16 @@ class Journal:
 
     def append(self, delta: WorldDelta) -> None:
         """Write `delta` durably, or raise JournalWriteError with the file as it was."""
-        line = memoryview(_encoder.encode(delta) + b"\n")
+        record = _encoder.encode(delta)
         try:
-            written = 0
-            while written < len(line):
-                written += self._file.write(line[written:]) or 0
-            os.fsync(self._file.fileno())
+            append_line(self._file, record)
         except OSError as error:
             self._cut_back()
             raise JournalWriteError(
                 f"{self._journal_path}: cannot journal revision {delta.revision}: "
                 f"{error.strerror or error}; the change was not made"
             ) from None
-        self._good_size += len(line)
+        self._good_size += len(record) + 1
 
     def _cut_back(self) -> None:
         try:
@@ -104,7 +102,7 @@ class Journal:
             return
         tmp = self._snapshot_path.with_suffix(".tmp")
         try:
-            _write_durably(tmp, _encoder.encode(state))
+            write_durably(tmp, _encoder.encode(state))
             os.replace(tmp, self._snapshot_path)
         except OSError as error:
             with contextlib.suppress(OSError):
@@ -123,7 +121,7 @@ class Journal:
                 self._running_path.unlink(missing_ok=True)
                 return
             tmp = self._running_path.with_suffix(".tmp")
-            _write_durably(tmp, _encoder.encode(record))
+            write_durably(tmp, _encoder.encode(record))
             os.replace(tmp, self._running_path)
         except OSError as error:
             log.warning(
@@ -144,22 +142,3 @@ class Journal:
 
     def close(self) -> None:
         self._file.close()
-
-
-def _write_durably(path: Path, data: bytes) -> None:
-    with path.open("wb") as file:
-        file.write(data)
-        file.flush()
-        os.fsync(file.fileno())
-
-
-def _drop_torn_tail(path: Path) -> None:
-    """Cut a last line without its newline (a crash mid-write) so appends start clean."""
-    if not path.exists():
-        return
-    data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        keep = data.rfind(b"\n") + 1
-        log.warning("%s: dropping %d bytes of a torn last line", path, len(data) - keep)
-        with path.open("r+b") as file:
-            file.truncate(keep)

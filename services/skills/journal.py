@@ -17,13 +17,13 @@ crash is dropped (what it recorded was never published).
 from __future__ import annotations
 
 import logging
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import msgspec
 
 from schemas.disturb import Disturbance
+from services.runtime.durable import append_line, drop_torn_tail
 from services.skills.symbolic import SymbolicRobot
 
 log = logging.getLogger("refplan.skills.journal")
@@ -72,7 +72,7 @@ class RobotJournal:
         self.lease_steps = lease_steps
         folder.mkdir(parents=True, exist_ok=True)
         self.path = folder / "journal.jsonl"
-        _drop_torn_tail(self.path)
+        drop_torn_tail(self.path)
         self.leased_until = -1
         self._file = self.path.open("ab")
 
@@ -105,24 +105,10 @@ class RobotJournal:
             self.append(ClockLease(step=self.leased_until))
 
     def append(self, record: Record) -> None:
-        self._file.write(_encoder.encode(record) + b"\n")
-        self._file.flush()
-        os.fsync(self._file.fileno())
+        append_line(self._file, _encoder.encode(record))
 
     def close(self) -> None:
         self._file.close()
-
-
-def _drop_torn_tail(path: Path) -> None:
-    """Cut a last line without its newline (a crash mid-write) so appends start clean."""
-    if not path.exists():
-        return
-    data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        keep = data.rfind(b"\n") + 1
-        log.warning("%s: dropping %d bytes of a torn last line", path, len(data) - keep)
-        with path.open("r+b") as file:
-            file.truncate(keep)
 
 
 def resume_robot(robot: SymbolicRobot, memory: RobotMemory) -> None:
