@@ -32,6 +32,7 @@ import zenoh
 
 from schemas.base import DEFAULT_NAMESPACE, Topic
 from schemas.errors import ErrorCode
+from services.cli.exits import EXIT_FAILED, EXIT_USAGE
 from services.runtime import credentials, stackinfo
 from services.runtime.bus import Bus, RequestError
 from services.runtime.config import (
@@ -50,9 +51,6 @@ from services.runtime.zenoh_bus import ZenohBus
 if TYPE_CHECKING:
     from services.pddl import Domain
 
-EXIT_OK = 0
-EXIT_FAILED = 1
-EXIT_USAGE = 2
 
 REPO = Path(__file__).resolve().parents[2]
 DOMAINS = REPO / "domains"

@@ -7,13 +7,13 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from services.cli.exits import EXIT_USAGE
 from services.scenarios import household
 from services.scenarios.errors import ScenarioError
 from services.scenarios.world import World
 
 NAME = "gen"
 HELP = "Generate a random problem (initial state, no goal) of a domain as PDDL."
-EXIT_USAGE = 2
 
 GENERATORS: dict[str, Callable[[int, int], World]] = {"household": household.generate}
 

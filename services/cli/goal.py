@@ -32,9 +32,6 @@ from schemas.execution import (
 from schemas.health import HEALTH
 from schemas.world import KB_QUERY, StateQuery
 from services.cli.client import (
-    EXIT_FAILED,
-    EXIT_OK,
-    EXIT_USAGE,
     CommandError,
     add_connection_arguments,
     add_domain_argument,
@@ -43,6 +40,7 @@ from services.cli.client import (
     load_world_domain,
     request,
 )
+from services.cli.exits import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 from services.cli.goal_args import (
     GoalArgumentError,
     add_goal_arguments,
@@ -56,7 +54,6 @@ from services.runtime.bus import Bus
 NAME = "goal"
 HELP = "submit a goal to the executor (PDDL or --action/--arg) and follow it; or --cancel ID"
 EXECUTOR = "executor"
-EXIT_INTERRUPTED = 130
 _GONE = object()  # queued when the executor's token disappears
 
 
@@ -130,15 +127,7 @@ def submit(args: argparse.Namespace) -> int:
         )
         if args.no_wait:
             return EXIT_OK
-        try:
-            return print_events(goal_id, events, args.wait_s, args.json)
-        except KeyboardInterrupt:
-            print(
-                f"refplan {NAME}: stopped following {goal_id}; it goes on "
-                f"(refplan goal --cancel {goal_id})",
-                file=sys.stderr,
-            )
-            return EXIT_INTERRUPTED
+        return follow_to_end(NAME, goal_id, events, args.wait_s, args.json)
 
 
 def _domain(name: str, args: argparse.Namespace) -> Domain | None:
@@ -165,6 +154,21 @@ def follow(bus: Bus, goal_id: str, events: queue.Queue[object]) -> None:
 
     bus.subscribe(EXECUTOR_EVENTS, on_event)
     bus.watch_tokens(bus.key(HEALTH, EXECUTOR), on_token)
+
+
+def follow_to_end(
+    command: str, goal_id: str, events: queue.Queue[object], wait_s: float, as_json: bool
+) -> int:
+    """`print_events`; Ctrl-C stops following (the goal goes on, and says how to cancel)."""
+    try:
+        return print_events(goal_id, events, wait_s, as_json)
+    except KeyboardInterrupt:
+        print(
+            f"refplan {command}: stopped following {goal_id}; it goes on "
+            f"(refplan goal --cancel {goal_id})",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
 
 
 def print_events(goal_id: str, events: queue.Queue[object], wait_s: float, as_json: bool) -> int:

@@ -24,6 +24,8 @@ import re
 import sys
 from collections.abc import Callable, Sequence
 
+from services.cli.exits import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED
+
 COMMANDS: tuple[str, ...] = (
     "up",
     "status",
@@ -39,8 +41,6 @@ COMMANDS: tuple[str, ...] = (
     "session",
 )
 PACKAGE = "refplan"
-EXIT_INTERRUPTED = 130
-EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a tool killed by it
 
 # ``code`` and :role:`target` (reST), **bold** (markdown/reST); the text inside stays.
 _MARKUP = re.compile(r"``(.+?)``|:[a-z]+:`~?(.+?)`|\*\*(.+?)\*\*", re.DOTALL)

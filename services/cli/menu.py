@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from schemas.goals import MenuView
+from services.cli.exits import EXIT_USAGE
 from services.cli.menu_prompt import ChoiceRefused, dialogue, line_reader
 from services.cli.names import did_you_mean
 from services.goals import ChoiceError, GoalMenu, GoalsError, Vocabulary
@@ -30,8 +31,8 @@ from services.pddl import PddlError, load_domain, load_problem
 NAME = "menu"
 HELP = "formulate a goal by referring expressions (interactive, or scripted with --choose)"
 
-EXIT_BAD_CHOICE = 2
-EXIT_BAD_INPUT = 2  # a file that cannot be read or parsed is a bad argument (README)
+EXIT_BAD_CHOICE = EXIT_USAGE
+EXIT_BAD_INPUT = EXIT_USAGE  # a file that cannot be read or parsed is a bad argument (README)
 VOCABULARY_FILE = "vocabulary.toml"
 
 

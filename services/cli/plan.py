@@ -19,9 +19,6 @@ import msgspec
 from schemas.plans import PLANNER_PLAN, PlanOutcome, PlanRequest
 from schemas.world import KB_QUERY, StateQuery
 from services.cli.client import (
-    EXIT_FAILED,
-    EXIT_OK,
-    EXIT_USAGE,
     CommandError,
     add_connection_arguments,
     add_domain_argument,
@@ -30,6 +27,7 @@ from services.cli.client import (
     load_world_domain,
     request,
 )
+from services.cli.exits import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from services.cli.goal_args import (
     GoalArgumentError,
     add_goal_arguments,

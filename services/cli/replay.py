@@ -13,6 +13,7 @@ import json
 import sys
 from pathlib import Path
 
+from services.cli.exits import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from services.pddl import PddlError
 from services.recorder.errors import RecorderError
 from services.replay.decisions import Plan, ReplayResult, describe, replay_decisions
@@ -23,7 +24,7 @@ HELP = (
     "re-decide a recorded run: feed its inputs to fresh kb, planner and executor built from "
     "what the recording says the run used; compare their plans"
 )
-EXIT_SAME, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_SAME, EXIT_DIFFERENT, EXIT_BAD_INPUT = EXIT_OK, EXIT_FAILED, EXIT_USAGE
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -43,15 +43,9 @@ from schemas.goals import (
     MenuSubmit,
     MenuView,
 )
-from services.cli.client import (
-    EXIT_OK,
-    EXIT_USAGE,
-    CommandError,
-    add_connection_arguments,
-    connect,
-    fail,
-)
-from services.cli.goal import follow, print_events
+from services.cli.client import CommandError, add_connection_arguments, connect, fail
+from services.cli.exits import EXIT_OK, EXIT_USAGE
+from services.cli.goal import follow, follow_to_end
 from services.cli.menu_prompt import (
     ChoiceRefused,
     ReadLine,
@@ -68,7 +62,6 @@ NAME = "session"
 HELP = "formulate a goal on the running goals service (follows the world); --submit runs it"
 GOALS = "goals"
 OFFER = "submit this goal to the robot?"
-EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -145,15 +138,7 @@ class RemoteSession:
             submitted = True
             self.close()
             print(f"{goal_id} submitted: {goal_text(view.goal)}", file=sys.stderr)
-            try:
-                return print_events(goal_id, events, 0.0, args.json)
-            except KeyboardInterrupt:
-                print(
-                    f"refplan {NAME}: stopped following {goal_id}; it goes on "
-                    f"(refplan goal --cancel {goal_id})",
-                    file=sys.stderr,
-                )
-                return EXIT_INTERRUPTED
+            return follow_to_end(NAME, goal_id, events, 0.0, args.json)
         finally:
             if not submitted:
                 self.close()

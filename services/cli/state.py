@@ -18,8 +18,6 @@ import msgspec
 
 from schemas.world import KB_QUERY, StateQuery, WorldState
 from services.cli.client import (
-    EXIT_OK,
-    EXIT_USAGE,
     CommandError,
     add_connection_arguments,
     add_domain_argument,
@@ -28,6 +26,7 @@ from services.cli.client import (
     load_world_domain,
     request,
 )
+from services.cli.exits import EXIT_OK, EXIT_USAGE
 from services.cli.names import unknown
 from services.cli.render import fact_text
 from services.pddl import Domain

@@ -7,8 +7,9 @@ import argparse
 import msgspec
 
 from schemas.supervisor import SUPERVISOR_STATUS, SupervisorStatus
-from services.cli.client import EXIT_OK, CommandError, add_connection_arguments, connect, fail
+from services.cli.client import CommandError, add_connection_arguments, connect, fail
 from services.cli.client import request as typed_request
+from services.cli.exits import EXIT_OK
 
 NAME = "status"
 HELP = "show each service of the running stack: health, pid, restart count"

@@ -17,7 +17,6 @@ import msgspec
 from schemas.execution import EXECUTOR_EVENTS, ExecutionEvent
 from schemas.world import KB_DELTA, KB_QUERY, StateQuery, WorldDelta
 from services.cli.client import (
-    EXIT_OK,
     CommandError,
     add_connection_arguments,
     add_domain_argument,
@@ -26,12 +25,12 @@ from services.cli.client import (
     load_world_domain,
     request,
 )
+from services.cli.exits import EXIT_INTERRUPTED, EXIT_OK
 from services.cli.render import delta_text, event_text
 from services.runtime.zenoh_bus import ZenohBus
 
 NAME = "watch"
 HELP = "print execution events (and kb deltas with --deltas) live, one line each"
-EXIT_INTERRUPTED = 130
 
 
 EXAMPLES = """\

@@ -10,7 +10,7 @@ import pytest
 
 from schemas.plans import PlanOutcome
 from services.cli import plan
-from services.cli.client import EXIT_FAILED, EXIT_OK, EXIT_USAGE
+from services.cli.exits import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from services.runtime.zenoh_bus import ZenohBus
 from tests.cli.processes import Services
 
