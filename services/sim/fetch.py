@@ -74,6 +74,7 @@ class Fetch:
         self.torso_index = names.index("torso_lift_joint")
         self.limits = np.asarray(self.articulation.get_qlimits(), dtype=np.float64)
         self.tcp = self.links[TCP_LINK]
+        self._yaw_goal = 0.0  # the base's yaw target, as any turn of it (see anchor_yaw)
         self._tcp_index = list(self.links).index(TCP_LINK)
         self._ik = self.articulation.create_pinocchio_model()
         self._ik_mask = np.zeros(len(names), dtype=np.int32)
@@ -131,15 +132,25 @@ class Fetch:
         self.articulation.set_qvel(np.zeros_like(q))
         for joint, target in zip(self.joints.values(), q, strict=True):
             joint.set_drive_target(float(target))
+        self._yaw_goal = yaw_rad
 
     def drive_base(self, x_m: float, y_m: float, yaw_rad: float) -> None:
-        """Drive the base towards a floor pose. PhysX wraps the continuous yaw joint's
-        position, so the yaw target is expressed as the nearest turn of the yaw now
-        (else the drive would spin the base a full turn back)."""
+        """Drive the base towards a floor pose (the yaw as any turn of it)."""
+        self._yaw_goal = yaw_rad
+        joints = list(self.joints.values())
+        for index, target in zip(self.base_index[:2], (x_m, y_m), strict=True):
+            joints[index].set_drive_target(float(target))
+        self.anchor_yaw()
+
+    def anchor_yaw(self) -> None:
+        """Express the yaw goal as the turn nearest the yaw now; called before every
+        physics step. PhysX keeps the continuous yaw joint's position in [-2 pi, 2 pi)
+        and jumps it by 4 pi when it leaves that range, while a drive target stays
+        where it was set: a target near 2 pi outlives such a jump and the drive would
+        spin the base a full turn back (it did, after a half turn ending at 2 pi)."""
         _, _, yaw_now = self.base()
-        yaw_rad = yaw_now + wrap_angle(yaw_rad - yaw_now)
-        for index, target in zip(self.base_index, (x_m, y_m, yaw_rad), strict=True):
-            list(self.joints.values())[index].set_drive_target(float(target))
+        target = yaw_now + wrap_angle(self._yaw_goal - yaw_now)
+        self.joints[BASE_JOINTS[2]].set_drive_target(float(target))
 
     def drive_arm(self, qpos: np.ndarray) -> None:
         joints = list(self.joints.values())

@@ -68,6 +68,7 @@ class SimWorld:
 
     def advance(self) -> None:
         """One physics step of `dt_s`."""
+        self.robot.anchor_yaw()
         self.sapien_scene.step()
         self.step += 1
 

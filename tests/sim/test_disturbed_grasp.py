@@ -1,11 +1,13 @@
 """The paper's disturbance on the physical robot: as the grasp starts, a person moves the
-cup to the other shelf; the grasp fails for the physical reason; grasping it there works."""
+cup to the other shelf; the grasp fails for the physical reason; grasping it there works,
+and the cup is carried to the dining table and put down there."""
 
 from __future__ import annotations
 
 import tomllib
 
 import msgspec
+import numpy as np
 import pytest
 
 from schemas.disturb import Disturbance
@@ -48,3 +50,23 @@ def test_the_cup_is_grasped_on_the_other_shelf(sim: Simulation) -> None:
     outcome, _ = run_skill(sim, "grasp", "cup1", "shelf-right")
     assert outcome.status is SkillStatus.SUCCEEDED, outcome.reason
     assert sim.hand.grip is not None and sim.hand.grip.name == "cup1"
+
+
+def test_the_cup_from_the_other_shelf_reaches_the_dining_table(sim: Simulation) -> None:
+    """The replan's tail. Docked at the right shelf the base's yaw is a hair above pi, so
+    the turn towards the kitchen ends a hair above 2 pi, where PhysX wraps the yaw joint's
+    position by 4 pi: the base must keep its heading through that (before the fix it spun
+    a full turn during the drop and the arm missed the table)."""
+    for action, *args in [
+        ("move", "kitchen", "pantry"),
+        ("approach", "dining-table", "kitchen"),
+        ("drop", "cup1", "dining-table"),
+    ]:
+        outcome, _ = run_skill(sim, action, *args)
+        assert outcome.status is SkillStatus.SUCCEEDED, (action, args, outcome.reason)
+    dock = sim.world.scene.furniture("dining-table").dock
+    _, _, yaw = sim.world.robot.base()
+    assert abs(np.angle(np.exp(1j * (yaw - dock.yaw_rad)))) < 0.05
+    assert sim.base_of("cup1") == "dining-table"
+    cup = sim.world.object_pose("cup1")
+    assert cup is not None and cup.p[2] == pytest.approx(0.72 + 0.06, abs=0.005)
