@@ -9,10 +9,11 @@ from pathlib import Path
 from services.pddl import PddlError, load_domain, load_problem
 from services.runtime.config import ConfigError
 from services.runtime.lifecycle import ServiceContext, run_service
-from services.skills.journal import RobotJournal, resume_robot
-from services.skills.script import load_script
-from services.skills.service import DEFAULT_EFFECTS_PATIENCE_S, SkillServer, run_clock
-from services.skills.symbolic import SkillRefused, SymbolicRobot
+from services.skills.symbolic import SymbolicRobot
+from services.world.disturbance_script import load_script
+from services.world.robot import SkillRefused
+from services.world.robot_journal import RobotJournal
+from services.world.robot_server import DEFAULT_EFFECTS_PATIENCE_S, RobotServer, run_clock
 
 
 def _duration(text: str) -> tuple[str, int]:
@@ -109,8 +110,8 @@ def main(argv: list[str] | None = None) -> int:
         journal = RobotJournal(args.run_dir / "skills") if args.run_dir else None
         if journal is not None:
             ctx.at_close(journal.close)
-            resume_robot(robot, journal.load())
-        server = SkillServer(
+            robot.resume(journal.load())
+        server = RobotServer(
             ctx.bus,
             robot,
             dt_ns=round(args.dt_s * 1e9),

@@ -1,6 +1,6 @@
 """A symbolic robot: runs skills by the domain's action model, step by step.
 
-It stands in for the simulation behind the same skill interface, so the closed loop can
+It stands in for the simulation behind the same skill interface (services/world/robot.py), so the closed loop can
 be run and tested without SAPIEN. It owns the clock: time is a step counter, and every
 input (a skill call, a disturbance) takes effect at a step boundary.
 
@@ -22,36 +22,10 @@ from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
 from schemas.skills import SkillCall, SkillStatus
 from services.pddl import Fact, PddlError, Problem, State
 from services.pddl.semantics import effects, is_applicable
+from services.world.robot import Output, SkillRefused, SkillUpdate, WorldChange
+from services.world.robot_journal import RobotMemory
 
-
-class SkillRefused(Exception):
-    def __init__(self, detail: str, *, busy: bool = False) -> None:
-        super().__init__(detail)
-        self.detail, self.busy = detail, busy
-
-
-@dataclass(frozen=True)
-class SkillUpdate:
-    """A skill event to publish, with the kb update that must land before it (if any)."""
-
-    skill_id: str
-    action: str
-    args: tuple[str, ...]
-    status: SkillStatus
-    reason: str = ""
-    add: frozenset[Fact] = frozenset()
-    remove: frozenset[Fact] = frozenset()
-
-
-@dataclass(frozen=True)
-class WorldChange:
-    """A disturbance's change of the world, for the kb."""
-
-    disturbance_id: str
-    add: frozenset[Fact]
-
-
-Output = SkillUpdate | WorldChange
+__all__ = ["Output", "SkillRefused", "SkillUpdate", "SymbolicRobot", "WorldChange"]
 
 
 @dataclass
@@ -131,12 +105,17 @@ class SymbolicRobot:
     def world_changed(self, state: State) -> None:
         self.state = state
 
-    def resume(self, step: int, calls: dict[str, int]) -> None:
-        """Take up a predecessor's clock and call counts (from its journal); its running
-        skill is not taken up."""
-        self.step = max(self.step, step)
-        for action, count in calls.items():
+    def resume(self, memory: RobotMemory) -> None:
+        """Take up what a predecessor journalled: its clock, its call counts, the
+        disturbances it armed; whatever it fired stays consumed (the script's included).
+        Its running skill is not taken up."""
+        self.step = max(self.step, memory.step)
+        for action, count in memory.calls.items():
             self.calls[action] = self.calls.get(action, 0) + count
+        self.pending = [d for d in self.pending if d.disturbance_id not in memory.fired]
+        for disturbance in memory.armed:
+            if disturbance.disturbance_id not in memory.fired:
+                self.disturb(disturbance)
 
     # -- time ----------------------------------------------------------------------------
     def started(self) -> list[Output]:

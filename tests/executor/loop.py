@@ -24,8 +24,10 @@ from services.executor.execution import (
 from services.kb.knowledge import KnowledgeBase
 from services.pddl import Problem, load_domain, load_problem
 from services.planner.planning import Planner
-from services.skills.symbolic import SkillUpdate, SymbolicRobot, WorldChange
+from services.skills.symbolic import SymbolicRobot
 from services.world.resolve import resolve_goal
+from services.world.robot import SkillUpdate, WorldChange
+from services.world.robot_journal import RobotMemory
 
 REPO = Path(__file__).resolve().parents[2]
 DOMAIN = load_domain(REPO / "domains" / "household" / "domain.pddl")
@@ -83,7 +85,7 @@ class Loop:
         """The robot process dies and a new one comes up, knowing no running skill."""
         self._do(self.execution.on_robot(False))
         fresh = SymbolicRobot(self.problem, self.durations, self.failures)
-        fresh.resume(self.robot.step, self.robot.calls)
+        fresh.resume(RobotMemory(step=self.robot.step, calls=dict(self.robot.calls)))
         fresh.world_changed(self.kb.state)
         self.robot = fresh
         self._do(self.execution.on_robot(True))

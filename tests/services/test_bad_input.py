@@ -22,8 +22,8 @@ from services.planner.planning import Planner
 from services.planner.service import PlannerService
 from services.runtime.bus import RequestError
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
-from services.skills.service import SkillServer
 from services.skills.symbolic import SymbolicRobot
+from services.world.robot_server import RobotServer
 from tests.executor.loop import FETCH
 from tests.support.garbage import garbage_payloads
 
@@ -42,7 +42,7 @@ class System:
         self.planner.start()
         self.executor = ExecutorService(self.buses["executor"], FETCH)
         self.executor.start()
-        self.skills = SkillServer(self.buses["skills"], SymbolicRobot(FETCH, {"*": 2}), dt_ns=1)
+        self.skills = RobotServer(self.buses["skills"], SymbolicRobot(FETCH, {"*": 2}), dt_ns=1)
         self.skills.start()
         self.client = self.buses["client"]
 

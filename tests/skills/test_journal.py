@@ -6,15 +6,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
-from services.skills.journal import (
+from services.skills.symbolic import SymbolicRobot
+from services.world.robot_journal import (
     DisturbanceArmed,
     DisturbanceFired,
     RobotJournal,
     RobotMemory,
     SkillCalled,
-    resume_robot,
 )
-from services.skills.symbolic import SymbolicRobot
 from tests.executor.loop import FETCH
 
 SCRIPTED = Disturbance(
@@ -41,7 +40,7 @@ def test_a_restarted_robot_resumes_after_every_published_step(tmp_path: Path) ->
         journal.lease(step)
     journal.close()
     robot = SymbolicRobot(FETCH, {"*": 2})
-    resume_robot(robot, memory_of(tmp_path))
+    robot.resume(memory_of(tmp_path))
     assert 25 <= robot.step <= 25 + 10
 
 
@@ -53,7 +52,7 @@ def test_fired_disturbances_stay_consumed_and_armed_ones_are_rearmed(tmp_path: P
     journal.close()
     robot = SymbolicRobot(FETCH, {"*": 2}, failures={"grasp": {2}})
     robot.disturb(SCRIPTED)  # the script is read again at start-up
-    resume_robot(robot, memory_of(tmp_path))
+    robot.resume(memory_of(tmp_path))
     assert [d.disturbance_id for d in robot.pending] == ["armed"]
     assert robot.calls == {"grasp": 1}, "the next grasp is the second (injected failure)"
 

@@ -12,7 +12,7 @@ from schemas.disturb import Disturbance, MoveObject, OnSkill
 from schemas.skills import SkillStatus
 from services.runtime.codec import DecodeError, decode
 from services.runtime.config import ConfigError
-from services.skills.script import load_script
+from services.world.disturbance_script import load_script
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "domains" / "household" / "problems" / "fetch-cup.disturbances.toml"

@@ -14,8 +14,8 @@ from schemas.skills import SIM_SKILL, SIM_SKILL_EVENTS, SkillCall, SkillEvent, S
 from schemas.world import KB_UPDATE, DeltaCause, StateUpdate, WorldDelta
 from services.runtime.bus import RequestError, ServiceError
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
-from services.skills.service import SkillServer
 from services.skills.symbolic import SymbolicRobot
+from services.world.robot_server import RobotServer
 from tests.executor.loop import FETCH
 from tests.support.waiting import wait_for
 
@@ -34,7 +34,7 @@ class Rig:
         self.skills = MemoryBus(self.network, service="skills")
         self.kb = MemoryBus(self.network, service="kb")
         self.client = MemoryBus(self.network, service="client")
-        self.server = SkillServer(self.skills, SymbolicRobot(FETCH, {"*": 2}), dt_ns=DT_NS)
+        self.server = RobotServer(self.skills, SymbolicRobot(FETCH, {"*": 2}), dt_ns=DT_NS)
         self.server.start()
         self.events: list[SkillEvent] = []
         self.updates: list[StateUpdate] = []

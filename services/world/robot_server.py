@@ -1,8 +1,8 @@
-"""The symbolic skill server: the bus adapter of `SymbolicRobot`.
+"""The robot server: the bus adapter of a robot behind the skill interface
+(services/world/robot.py), the symbolic one and the SAPIEN simulation alike.
 
-Its main loop advances the robot one step every `dt_s` of wall time; each step is handed
-to the bus dispatcher, so steps, skill calls, disturbances and kb deltas are handled one
-at a time, in arrival order.
+Its clock loop (`run_clock`) hands each step to the bus dispatcher, so steps, skill
+calls, disturbances and kb deltas are handled one at a time, in arrival order.
 
 Rules:
 - The robot's outputs leave in order through an outbox: a kb update (a disturbance's
@@ -23,6 +23,7 @@ from __future__ import annotations
 import collections
 import logging
 import threading
+import time
 from dataclasses import dataclass
 
 from schemas.clock import CLOCK, Clock
@@ -42,20 +43,21 @@ from schemas.skills import (
 from schemas.world import KB_DELTA, KB_UPDATE, DeltaCause, StateUpdate, WorldDelta
 from services.runtime.bus import Bus, RequestError, ServiceError
 from services.runtime.inflight import Inflight, request_in_background
-from services.skills.journal import (
+from services.world.facts import to_wire
+from services.world.mirror import WorldMirror
+from services.world.robot import Output, Robot, SkillRefused, SkillUpdate, WorldChange
+from services.world.robot_journal import (
     DisturbanceArmed,
     DisturbanceFired,
     RobotJournal,
     SkillCalled,
 )
-from services.skills.symbolic import Output, SkillRefused, SkillUpdate, SymbolicRobot, WorldChange
-from services.world.facts import to_wire
-from services.world.mirror import WorldMirror
 
-log = logging.getLogger("refplan.skills")
+log = logging.getLogger("refplan.robot")
 
 KB_UPDATE_TIMEOUT_S = 5.0
 DEFAULT_EFFECTS_PATIENCE_S = 30.0
+MAX_CATCH_UP_S = 1.0  # a clock further behind wall time than this drops the difference
 
 
 @dataclass
@@ -67,11 +69,11 @@ class _Outgoing:
     deadline_ns: int = 0  # for a skill's effects: give up on the kb after this sim time
 
 
-class SkillServer:
+class RobotServer:
     def __init__(
         self,
         bus: Bus,
-        robot: SymbolicRobot,
+        robot: Robot,
         *,
         dt_ns: int,
         journal: RobotJournal | None = None,
@@ -164,16 +166,17 @@ class SkillServer:
 
     def _outgoing(self, output: Output) -> _Outgoing:
         match output:
-            case WorldChange(disturbance_id=name, add=add):
+            case WorldChange(disturbance_id=name, add=add, remove=remove):
                 log.info(
                     "disturbance %s at step %d: %s",
                     name,
                     self.robot.step,
-                    " ".join(map(str, sorted(add))),
+                    " ".join([*map(str, sorted(add)), *(f"not {f}" for f in sorted(remove))]),
                 )
                 update = StateUpdate(
                     stamp_ns=self.stamp_ns,
                     add=to_wire(add),
+                    remove=to_wire(remove),
                     cause=DeltaCause.UPDATE,
                     source=f"disturbance {name}",
                 )
@@ -190,7 +193,7 @@ class SkillServer:
                     remove=to_wire(output.remove),
                     cause=DeltaCause.SKILL,
                     skill_id=output.skill_id,
-                    source="skills",
+                    source=self.bus.service or "robot",
                 )
                 patience_ends_ns = deadline_ns or self.stamp_ns + self.effects_patience_ns
                 return _Outgoing(output, update, patience_ends_ns)
@@ -286,17 +289,25 @@ def _failed(output: SkillUpdate, why: str) -> SkillUpdate:
     )
 
 
-def run_clock(server: SkillServer, stop: threading.Event, dt_s: float) -> None:
-    """Submit one tick per period until `stop`; the dispatcher runs them in order."""
+def run_clock(server: RobotServer, stop: threading.Event, period_s: float) -> None:
+    """Submit one tick per `period_s` of wall time until `stop`; the dispatcher runs them
+    in order, and a tick is submitted only once the one before has run. Ticks are due
+    at fixed times from the start, so a slow tick (a camera frame) is caught up on and
+    sim time keeps pace with wall time on average; `period_s` 0 runs as fast as the
+    ticks are handled."""
     done = threading.Event()
-    done.set()
 
     def tick() -> None:
         server.tick()
         done.set()
 
+    due = time.monotonic()
     while not stop.is_set():
-        if done.is_set():  # never queue ticks faster than they are handled
-            done.clear()
-            server.bus.dispatcher.submit(tick)
-        stop.wait(dt_s)
+        done.clear()
+        server.bus.dispatcher.submit(tick)
+        while not done.wait(0.5):  # the dispatcher may be busy with a long request
+            if stop.is_set():
+                return
+        if period_s > 0:
+            due = max(due + period_s, time.monotonic() - MAX_CATCH_UP_S)
+            stop.wait(max(0.0, due - time.monotonic()))

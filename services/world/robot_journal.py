@@ -1,6 +1,6 @@
 """The robot's memory in the run's folder, so a restarted robot resumes the run.
 
-`<run dir>/skills/journal.jsonl` holds one record per line, appended and flushed to disk:
+`<run dir>/<robot>/journal.jsonl` holds one record per line, appended and flushed to disk:
 - `ClockLease(step)`: the clock may run up to `step`; a restarted robot starts there, so
   sim time never goes backwards in the recording (it jumps ahead by less than one lease);
 - `DisturbanceArmed`: a disturbance received on `sim/disturb` (the script's own are read
@@ -24,7 +24,6 @@ import msgspec
 
 from schemas.disturb import Disturbance
 from services.runtime.durable import append_line, drop_torn_tail
-from services.skills.symbolic import SymbolicRobot
 
 log = logging.getLogger("refplan.skills.journal")
 
@@ -109,13 +108,3 @@ class RobotJournal:
 
     def close(self) -> None:
         self._file.close()
-
-
-def resume_robot(robot: SymbolicRobot, memory: RobotMemory) -> None:
-    """Take up what a predecessor journalled: its clock, its call counts, the
-    disturbances it armed; whatever it fired stays consumed (the script's included)."""
-    robot.resume(memory.step, memory.calls)
-    robot.pending = [d for d in robot.pending if d.disturbance_id not in memory.fired]
-    for disturbance in memory.armed:
-        if disturbance.disturbance_id not in memory.fired:
-            robot.disturb(disturbance)
