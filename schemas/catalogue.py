@@ -20,6 +20,7 @@ from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
+from schemas.sim import SIM_INPUT, SIM_TRUTH
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
@@ -32,6 +33,8 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     SIM_SKILL_EVENTS,
     SIM_SKILL_CANCEL,
     SIM_DISTURB,
+    SIM_TRUTH,
+    SIM_INPUT,
     PERCEPTION_OBJECTS,
     KB_STATE,
     KB_DELTA,

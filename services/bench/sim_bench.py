@@ -1,6 +1,6 @@
 """`refplan bench sim`: the SAPIEN simulation's speed on the fetch-cup scene.
 
-In-process (the simulation's bus adapter does not exist yet): the world is built from
+In-process (the engine and the renderer, without the bus): the world is built from
 the scene file, one camera renders at its rate of sim time (default the pantry camera at
 2 Hz), and the fetch task runs without disturbance as fast as the machine allows
 (`--rate max`). Figures:

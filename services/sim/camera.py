@@ -1,5 +1,5 @@
 """Stationary cameras: rendered every `k` physics steps (k = 1 / (rate_hz * dt)),
-JPEG-encoded, with intrinsics, extrinsics and the ground-truth poses of that step.
+JPEG-encoded, with intrinsics and extrinsics.
 
 Rendering reads the physics state as of the step it is called after; it never changes
 it (NOTES.md: poses are bit-identical with or without rendering).
@@ -14,22 +14,13 @@ import cv2
 import numpy as np
 import sapien  # type: ignore[import-untyped]  # ships no type information
 
-from schemas.camera import CameraInfo, Pose
-from services.sim.geometry import look_at, optical_pose, to_wire, yaw_quat
+from schemas.camera import CameraInfo
+from services.sim.geometry import look_at, optical_pose, to_wire
+from services.sim.truth import frame_period_steps
 from services.sim.world import SimWorld
 from services.world.scene import Camera
 
 JPEG_QUALITY = 90
-
-
-@dataclass(frozen=True)
-class Truth:
-    """Ground truth at one step: object poses, the robot's base and gripper."""
-
-    step: int
-    objects: dict[str, Pose]
-    base: Pose
-    tcp: Pose
 
 
 @dataclass(frozen=True)
@@ -40,16 +31,6 @@ class Frame:
     jpeg: bytes
     info: CameraInfo
     render_s: float  # wall time of rendering and encoding (for benchmarks only)
-
-
-def truth(world: SimWorld) -> Truth:
-    x, y, yaw = world.robot.base()
-    return Truth(
-        step=world.step,
-        objects={name: to_wire(entity.pose) for name, entity in sorted(world.objects.items())},
-        base=to_wire(sapien.Pose([x, y, 0.0], yaw_quat(yaw))),
-        tcp=to_wire(world.robot.tcp_pose()),
-    )
 
 
 class CameraRig:
@@ -71,7 +52,7 @@ class CameraRig:
             camera.set_principal_point(spec.cx_px, spec.cy_px)
             pose = look_at(spec.position_m, spec.look_at_m)
             camera.set_entity_pose(pose)
-            every = max(1, round(1.0 / (spec.rate_hz * world.dt_s)))
+            every = frame_period_steps(spec.rate_hz, world.dt_s)
             self.cameras.append((spec, camera, _info(spec, pose), every))
 
     def due(self, step: int) -> bool:

@@ -7,8 +7,9 @@ adapter serves both. Rules:
   robot cannot carry out (an action it has no skill for, another robot, a base it has no
   dock at) are refused with the reason; everything else is accepted and then succeeds
   or fails by what the physics shows.
-- Every accepted input is recorded with the step it takes effect at (`inputs`), so a run
-  is re-simulated by re-applying them at their steps to a freshly built world.
+- Every accepted input is recorded with the step it takes effect at (`inputs`, as the
+  wire's `SimInput`), so a run is re-simulated by re-applying them (`take`) at their
+  steps, in their order, to a freshly built world.
 - A disturbance takes effect at its step (`AtStep`), at the next step boundary (no
   trigger), or when a skill of its action (and args) reaches its status (`OnSkill`; for
   "started", after the controller took its look at the world).
@@ -22,6 +23,7 @@ import sapien  # type: ignore[import-untyped]  # ships no type information
 
 from schemas.camera import Pose as WirePose
 from schemas.disturb import AddObject, AtStep, Disturbance, MoveObject, OnSkill, RemoveObject
+from schemas.sim import SimInput
 from schemas.skills import SkillCall, SkillStatus
 from services.sim.geometry import yaw_quat
 from services.sim.motion import NoRoute, entry_pose, route
@@ -37,6 +39,7 @@ from services.sim.skills import (
 )
 from services.sim.world import SimWorld, object_height_m
 from services.world.region_map import RegionMap
+from services.world.robot import SkillRefused
 from services.world.scene import Pose2D, region_map_of
 
 UNSUPPORTED = {
@@ -46,12 +49,6 @@ UNSUPPORTED = {
     "pour": "the SAPIEN robot has no skill for pouring yet",
     "drink": "the scene models no humans to drink",
 }
-
-
-class SkillRefused(Exception):
-    def __init__(self, detail: str, *, busy: bool = False) -> None:
-        super().__init__(detail)
-        self.detail, self.busy = detail, busy
 
 
 @dataclass(frozen=True)
@@ -75,12 +72,6 @@ class WorldChange:
 Output = SkillUpdate | WorldChange
 
 
-@dataclass(frozen=True)
-class Input:
-    step: int  # the step boundary it took effect at (before physics step `step + 1`)
-    message: SkillCall | Disturbance | str  # str: the id of a cancelled skill
-
-
 @dataclass
 class _Running:
     call: SkillCall
@@ -94,7 +85,7 @@ class Simulation:
     hand: Hand = field(default_factory=Hand)
     running: _Running | None = None
     pending: list[Disturbance] = field(default_factory=list)
-    inputs: list[Input] = field(default_factory=list)
+    inputs: list[SimInput] = field(default_factory=list)
     region_map: RegionMap = field(init=False)
 
     def __post_init__(self) -> None:
@@ -113,7 +104,7 @@ class Simulation:
                 busy=True,
             )
         self._check(call)
-        self.inputs.append(Input(self.step, call))
+        self._record(call=call)
         try:
             self.running = _Running(call, self._controller(call))
         except (SkillFailed, NoRoute) as failure:
@@ -125,7 +116,7 @@ class Simulation:
         running = self.running
         if running is None or running.call.skill_id != skill_id:
             raise SkillRefused(f"skill {skill_id!r} is not running")
-        self.inputs.append(Input(self.step, skill_id))
+        self._record(cancel=skill_id)
         self.running = None
         self._hold_still()
         call = running.call
@@ -147,8 +138,37 @@ class Simulation:
                 raise SkillRefused(f"{where}: the scene has no furniture {to!r}")
             case MoveObject(to="", pose=None) | AddObject(to="", pose=None):
                 raise SkillRefused(f"{where}: say where to, a furniture (to) or a pose")
-        self.inputs.append(Input(self.step, disturbance))
+        self._record(disturbance=disturbance)
         self.pending.append(disturbance)
+
+    def take(self, recorded: SimInput) -> list[Output]:
+        """Re-apply a recorded input (re-simulation): the same call, cancel or
+        disturbance at the current step; what it output. SkillRefused if refused."""
+        if recorded.call is not None:
+            self.call(recorded.call)
+            return self.started()
+        if recorded.disturbance is not None:
+            self.disturb(recorded.disturbance)
+            return []
+        return [self.cancel(recorded.cancel)]
+
+    def _record(
+        self,
+        *,
+        call: SkillCall | None = None,
+        cancel: str = "",
+        disturbance: Disturbance | None = None,
+    ) -> None:
+        self.inputs.append(
+            SimInput(
+                stamp_ns=self.world.stamp_ns,
+                step=self.step,
+                seq=len(self.inputs),
+                call=call,
+                cancel=cancel,
+                disturbance=disturbance,
+            )
+        )
 
     # -- time ----------------------------------------------------------------------------
     def started(self) -> list[Output]:

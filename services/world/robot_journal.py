@@ -8,7 +8,9 @@
 - `DisturbanceFired(disturbance_id)`: the kb took its change; never fired again (one
   fired just before a crash may fire twice, never not at all);
 - `SkillCalled(action)`: a call accepted, so the N-th call of an action stays the N-th
-  (injected failures are numbered so).
+  (injected failures are numbered so);
+- `InputTaken(input)`: an input the simulation took, with its step (it re-simulates
+  them after a restart; the symbolic robot writes none).
 The running skill is not resumed: a restarted robot knows no skill of its predecessor
 (the executor learns of the restart from the health token). A last line cut short by a
 crash is dropped (what it recorded was never published).
@@ -23,6 +25,7 @@ from pathlib import Path
 import msgspec
 
 from schemas.disturb import Disturbance
+from schemas.sim import SimInput
 from services.runtime.durable import append_line, drop_torn_tail
 
 log = logging.getLogger("refplan.skills.journal")
@@ -49,7 +52,11 @@ class SkillCalled(msgspec.Struct, frozen=True, kw_only=True, tag=True):
     step: int
 
 
-Record = ClockLease | DisturbanceArmed | DisturbanceFired | SkillCalled
+class InputTaken(msgspec.Struct, frozen=True, kw_only=True, tag=True):
+    input: SimInput
+
+
+Record = ClockLease | DisturbanceArmed | DisturbanceFired | SkillCalled | InputTaken
 
 _decoder = msgspec.json.Decoder(Record)
 _encoder = msgspec.json.Encoder()
@@ -64,6 +71,7 @@ class RobotMemory:
     armed: list[Disturbance] = field(default_factory=list)
     fired: set[str] = field(default_factory=set)
     calls: dict[str, int] = field(default_factory=dict)
+    inputs: list[SimInput] = field(default_factory=list)
 
 
 class RobotJournal:
@@ -94,6 +102,8 @@ class RobotJournal:
                     memory.fired.add(name)
                 case SkillCalled(action=action):
                     memory.calls[action] = memory.calls.get(action, 0) + 1
+                case InputTaken(input=taken):
+                    memory.inputs.append(taken)
         self.leased_until = memory.step
         return memory
 

@@ -16,6 +16,8 @@ Rules:
 - While effects are on their way the robot is busy: a new call is refused.
 - With a journal (the run's folder) the clock, the consumed disturbances and the call
   counts survive a restart; sim time never goes backwards.
+- The clock is published every `clock_every` steps (every step by default; a fast
+  physics loop publishes every few, so sim time goes out at a readable rate).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import logging
 import threading
 import time
 from dataclasses import dataclass
+from typing import Protocol
 
 from schemas.clock import CLOCK, Clock
 from schemas.disturb import SIM_DISTURB, Disturbance, DisturbanceAccepted
@@ -78,8 +81,10 @@ class RobotServer:
         dt_ns: int,
         journal: RobotJournal | None = None,
         effects_patience_s: float = DEFAULT_EFFECTS_PATIENCE_S,
+        clock_every: int = 1,
     ) -> None:
         self.bus = bus
+        self.clock_every = clock_every
         self.robot = robot
         self.dt_ns = dt_ns
         self.journal = journal
@@ -152,9 +157,10 @@ class RobotServer:
         outputs = self.robot.advance()
         if self.journal is not None:
             self.journal.lease(self.robot.step)
-        self.bus.publish(
-            CLOCK, Clock(stamp_ns=self.stamp_ns, step=self.robot.step, dt_ns=self.dt_ns)
-        )
+        if self.robot.step % self.clock_every == 0:
+            self.bus.publish(
+                CLOCK, Clock(stamp_ns=self.stamp_ns, step=self.robot.step, dt_ns=self.dt_ns)
+            )
         self._check_effects_deadline()
         self._emit(outputs)
 
@@ -289,7 +295,16 @@ def _failed(output: SkillUpdate, why: str) -> SkillUpdate:
     )
 
 
-def run_clock(server: RobotServer, stop: threading.Event, period_s: float) -> None:
+class Clocked(Protocol):
+    """A server whose `tick` runs one step on its bus's dispatcher."""
+
+    @property
+    def bus(self) -> Bus: ...
+
+    def tick(self) -> None: ...
+
+
+def run_clock(server: Clocked, stop: threading.Event, period_s: float) -> None:
     """Submit one tick per `period_s` of wall time until `stop`; the dispatcher runs them
     in order, and a tick is submitted only once the one before has run. Ticks are due
     at fixed times from the start, so a slow tick (a camera frame) is caught up on and

@@ -7,7 +7,8 @@ import cv2
 import numpy as np
 import pytest
 
-from services.sim.camera import CameraRig, Frame, truth
+from services.sim.camera import CameraRig, Frame
+from services.sim.truth import truth
 from services.sim.world import SimWorld
 from tests.sim.support import fetch_cup
 
@@ -53,7 +54,7 @@ def test_the_tag_projects_where_the_ground_truth_puts_it(rig: CameraRig, frame: 
     )
     corners, _, _ = detector.detectMarkers(image)
     detected = corners[0].reshape(4, 2).mean(axis=0)
-    cup = truth(rig.world).objects["cup1"]
+    cup = next(o.pose for o in truth(rig.world).objects if o.name == "cup1")
     mount = rig.world.scene.object("cup1").marker.mount.position_m
     marker_world = np.asarray(cup.position) + np.asarray(mount)  # the cup stands unrotated
     info = frame.info

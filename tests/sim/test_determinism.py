@@ -8,8 +8,8 @@ import pytest
 
 from schemas.camera import Pose
 from schemas.disturb import AtStep, Disturbance, MoveObject
-from services.sim.camera import truth
 from services.sim.engine import Simulation
+from services.sim.truth import truth
 from tests.sim.support import fetch_cup, run_skill
 
 pytestmark = pytest.mark.integration

@@ -37,10 +37,13 @@ def test_the_grasp_fails_because_the_cup_is_gone(sim: Simulation) -> None:
     assert sim.base_of("cup1") == "shelf-right"
     # Every input is recorded with the step it was accepted at (the script's before the
     # first skill, at step 1: building the world takes one step).
-    assert [(i.step, type(i.message).__name__) for i in sim.inputs] == [
-        (1, "Disturbance"),
-        (1, "SkillCall"),
-        (sim.inputs[2].step, "SkillCall"),
+    taken = [
+        (i.seq, i.step, i.call and i.call.action, i.disturbance is not None) for i in sim.inputs
+    ]
+    assert taken == [
+        (0, 1, None, True),
+        (1, 1, "approach", False),
+        (2, sim.inputs[2].step, "grasp", False),
     ]
 
 

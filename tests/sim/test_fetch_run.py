@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from schemas.skills import SkillStatus
-from services.sim.engine import Simulation, SkillRefused
+from services.sim.engine import Simulation
 from services.sim.skills import DOCK_TOLERANCE_M
+from services.world.robot import SkillRefused
 from tests.sim.support import fetch_cup, run_skill
 
 pytestmark = pytest.mark.integration

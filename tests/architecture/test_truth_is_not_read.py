@@ -1,0 +1,38 @@
+"""Ground truth (`sim/truth`) is for tests, benchmarks and re-simulation: no decision
+service (nor the shared layer they are built from) reads it."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+DECIDING = ("kb", "goals", "planner", "executor", "skills", "world", "perception", "pddl")
+TRUTH_NAMES = frozenset({"SIM_TRUTH", "SimTruth", "ObjectPose"})
+
+
+def truth_uses(path: Path) -> list[str]:
+    uses = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.ImportFrom) and node.module == "schemas.sim":
+            uses += [f"{path}:{node.lineno}: {a.name}" for a in node.names if a.name in TRUTH_NAMES]
+        elif (
+            isinstance(node, ast.Constant)
+            and isinstance(node.value, str)
+            and "sim/truth" in node.value
+        ):
+            uses.append(f"{path}:{node.lineno}: {node.value!r}")
+    return uses
+
+
+@pytest.mark.parametrize("package", DECIDING)
+def test_no_decision_service_reads_the_ground_truth(package: str) -> None:
+    folder = REPO / "services" / package
+    uses = [u for p in sorted(folder.rglob("*.py")) for u in truth_uses(p)]
+    assert uses == []
+
+
+def test_the_check_sees_a_reader() -> None:
+    assert truth_uses(REPO / "services" / "sim" / "service.py")
