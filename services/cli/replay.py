@@ -48,10 +48,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="replay from this initial problem instead of the run's",
     )
+    parser.add_argument(
+        "--resim",
+        action="store_true",
+        help="re-simulate a SAPIEN run instead: rebuild its scene from the recording, "
+        "re-apply its inputs (sim/input) at their steps and compare every recorded pose "
+        "(sim/truth) bit for bit, reporting the first difference",
+    )
+    parser.add_argument(
+        "--scene",
+        type=Path,
+        metavar="FILE",
+        help="re-simulate with this scene instead of the run's",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.resim or args.scene:
+        return _resim(args)
     try:
         files = _overrides(args)
         names = {name: str(getattr(args, name)) for name in files}
@@ -63,10 +78,52 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_SAME if result.same else EXIT_DIFFERENT
 
 
-def _overrides(args: argparse.Namespace) -> dict[str, str]:
+def _resim(args: argparse.Namespace) -> int:
+    from services.replay.resim import resim_recording
+
+    try:
+        result = resim_recording(args.recording, _overrides(args, ("domain", "problem", "scene")))
+    except ReplayError as error:
+        print(f"refplan replay: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    difference = result.difference
+    if args.json:
+        found = (
+            None
+            if difference is None
+            else {
+                "step": difference.step,
+                "what": difference.what,
+                "recorded": difference.recorded,
+                "resimulated": difference.resimulated,
+            }
+        )
+        print(
+            json.dumps(
+                {
+                    "same": result.same,
+                    "inputs": result.inputs,
+                    "frames": result.frames,
+                    "steps": result.steps,
+                    "difference": found,
+                }
+            )
+        )
+    else:
+        print(
+            f"re-simulated {result.steps} steps, {result.inputs} inputs re-applied, "
+            f"{result.frames} recorded truth frames bit-exact"
+        )
+        print("same" if difference is None else f"DIFFERENT: first difference at {difference}")
+    return EXIT_SAME if result.same else EXIT_DIFFERENT
+
+
+def _overrides(
+    args: argparse.Namespace, names: tuple[str, ...] = ("domain", "problem")
+) -> dict[str, str]:
     """The text of the files given on the command line."""
     files: dict[str, str] = {}
-    for name in ("domain", "problem"):
+    for name in names:
         path: Path | None = getattr(args, name)
         if path is not None:
             try:

@@ -38,6 +38,7 @@ from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
+from schemas.sim import SIM_INPUT, SIM_TRUTH
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
@@ -62,6 +63,8 @@ OWNERS: dict[str, Access] = {
     CLOCK.path: Access(owners=ROBOT),
     CAMERA_IMAGE.path: Access(owners=("sim",)),
     CAMERA_INFO.path: Access(owners=("sim",)),
+    SIM_TRUTH.path: Access(owners=("sim",)),
+    SIM_INPUT.path: Access(owners=("sim",)),
     SIM_SKILL.path: Access(owners=ROBOT, callers=("executor",)),
     SIM_SKILL_EVENTS.path: Access(owners=ROBOT),
     SIM_SKILL_CANCEL.path: Access(owners=ROBOT, callers=("executor",)),

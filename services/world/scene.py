@@ -15,13 +15,14 @@ generated from it (services/world/region_map.py, `region_map_of`).
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 from typing import Literal
 
 import msgspec
 
 from services.pddl import PddlError, Problem, load_domain, load_problem
-from services.runtime.config import ConfigError, load_toml
+from services.runtime.config import ConfigError, convert_config, load_toml
 from services.world.region_map import Region as PlacementRegion
 from services.world.region_map import RegionMap
 
@@ -224,6 +225,18 @@ def load_scene(path: Path) -> Scene:
         ) from None
     _Checker(path, spec, problem).check()
     return Scene(path=path, spec=spec, problem=problem)
+
+
+def parse_scene(text: str, source: str, problem: Problem) -> Scene:
+    """A scene from its text (as a recording carries it), for `problem` in place of the
+    files it names; validated as `load_scene` does, errors naming `source`."""
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(source, f"not valid TOML: {error}") from None
+    spec = convert_config(raw, SceneFile, source)
+    _Checker(Path(source), spec, problem).check()
+    return Scene(path=Path(source), spec=spec, problem=problem)
 
 
 def region_map_of(scene: Scene) -> RegionMap:

@@ -12,7 +12,12 @@ from services.supervisor.stack import expand, load_stack
 
 REPO = Path(__file__).resolve().parents[2]
 STACKS = sorted((REPO / "deploy" / "stacks").glob("*.toml"))
-FLAGS = {"--domain": "domain", "--problem": "problem", "--vocabulary": "vocabulary"}
+FLAGS = {
+    "--domain": "domain",
+    "--problem": "problem",
+    "--vocabulary": "vocabulary",
+    "--scene": "scene",
+}
 
 
 def flag_values(command: list[str]) -> dict[str, str]:

@@ -23,6 +23,7 @@ from schemas.clock import CLOCK, Clock
 from schemas.sim import SIM_INPUT, SIM_TRUTH, SimInput, SimTruth
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
 from services.recorder.recovery import RecordingScan
+from services.replay.resim import resim_recording
 from tests.support.net import client_bus
 from tests.support.sim_stack import sim_stack
 from tests.support.up import Up
@@ -189,3 +190,10 @@ def test_the_recording_holds_the_simulations_topics(run: Run) -> None:
     for path in ("sim/truth", "sim/input", "sim/clock", "sim/skill/events", "kb/delta"):
         assert path in topics, path
     assert "sim/camera/pantry/image" in topics and "sim/camera/pantry/info" in topics
+
+
+def test_the_fresh_run_re_simulates_bit_exact(run: Run) -> None:
+    """With the camera rendering, at --rate max, across processes: every recorded pose."""
+    result = resim_recording(run.recording)
+    assert result.same, result.difference
+    assert result.frames == len(run.seen.truth) and result.inputs == len(run.seen.inputs)

@@ -1,12 +1,11 @@
 """The shipped SAPIEN stack for tests: the same services and scene, the simulation at
-`--rate max` with the cameras a test asks for."""
+`--rate max` with the cameras a test asks for (later arguments win)."""
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
-from tests.support.closed_loop import _toml_value
+from services.supervisor.stack import dump_stack, load_stack, with_arguments
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "deploy" / "stacks" / "sim.toml"
@@ -15,18 +14,7 @@ SHIPPED = REPO / "deploy" / "stacks" / "sim.toml"
 def sim_stack(tmp_path: Path, cameras: str = "pantry", rate: str = "max") -> Path:
     """A copy of deploy/stacks/sim.toml whose simulation runs at `rate` and renders
     `cameras` (comma-separated, 'all' or 'none')."""
-    stack = tomllib.loads(SHIPPED.read_text())
-    lines = [f"name = {_toml_value(stack['name'])}"]
-    for service in stack["services"]:
-        command = list(service["command"])
-        if service["name"] == "sim":
-            command[command.index("--rate") + 1] = rate
-            command += ["--cameras", cameras]
-        lines.append("\n[[services]]")
-        lines += [
-            f"{key} = {_toml_value(value)}"
-            for key, value in {**service, "command": command}.items()
-        ]
+    stack = with_arguments(load_stack(SHIPPED), {"sim": ["--rate", rate, "--cameras", cameras]})
     path = tmp_path / "sim.toml"
-    path.write_text("\n".join(lines) + "\n")
+    path.write_text(dump_stack(stack))
     return path

@@ -1,0 +1,58 @@
+"""Runs of the SAPIEN stack for re-simulation tests, and the one that makes the committed
+fixture (`python -m tests.sim.sim_runs` rewrites
+recordings/fixtures/fetch-cup-sim-disturbed.mcap with the code of this checkout)."""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from tests.support.sim_stack import sim_stack
+from tests.support.up import Up
+from tests.support.waiting import wait_for
+
+REPO = Path(__file__).resolve().parents[2]
+FIXTURE = REPO / "recordings" / "fixtures" / "fetch-cup-sim-disturbed.mcap"
+GOAL = "(= (position cup1) dining-table)"
+SERVICES = 6
+
+
+def run_goal(tmp_path: Path, cameras: str) -> tuple[subprocess.CompletedProcess[str], Path, Up]:
+    """The shipped SAPIEN stack at --rate max rendering `cameras`, the README's goal
+    command, the stack stopped: the command's outcome and the run's recording."""
+    up = Up(tmp_path, sim_stack(tmp_path, cameras=cameras), services=SERVICES)
+    try:
+        wait_for(up.all_ready, 120, "the stack's services ready")
+        goal = subprocess.run(
+            [sys.executable, "-m", "services.cli.main", "goal", "--port", str(up.port), GOAL],
+            capture_output=True,
+            text=True,
+            timeout=240,
+        )
+        up.process.send_signal(signal.SIGTERM)
+        up.process.wait(30)
+    except BaseException:
+        print(up.output(), file=sys.stderr)
+        raise
+    finally:
+        up.close()
+    (recording,) = up.recordings.glob("*.mcap")
+    return goal, recording, up
+
+
+def record_fixture(out: Path = FIXTURE) -> None:
+    """The paper's disturbed fetch-cup goal on the SAPIEN stack, no camera rendering (the
+    ground truth still goes out at the cameras' frame steps): small enough to commit."""
+    with tempfile.TemporaryDirectory() as tmp:
+        goal, recording, _ = run_goal(Path(tmp), cameras="none")
+        assert goal.returncode == 0, goal.stdout + goal.stderr
+        shutil.copyfile(recording, out)
+    print(f"wrote {out} ({out.stat().st_size} bytes)", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    record_fixture(Path(sys.argv[1]) if len(sys.argv) > 1 else FIXTURE)
