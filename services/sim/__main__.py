@@ -19,6 +19,8 @@ from services.world.scene import load_scene
 
 log = logging.getLogger("refplan.sim")
 
+CATCH_UP_S = 1.0  # at a finite rate, lag behind wall time (camera frames) made up to this
+
 
 def _rate(text: str) -> float:
     """A real-time factor: a positive number, or `max` (as fast as the machine allows)."""
@@ -133,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
         service.start()
         ctx.ready()
         period_s = 0.0 if math.isinf(args.rate) else scene.spec.physics.dt_s / args.rate
-        run_clock(service, ctx.stop, period_s)
+        run_clock(service, ctx.stop, period_s, catch_up_s=CATCH_UP_S)
 
     return run_service("sim", serve)
 

@@ -60,7 +60,6 @@ log = logging.getLogger("refplan.robot")
 
 KB_UPDATE_TIMEOUT_S = 5.0
 DEFAULT_EFFECTS_PATIENCE_S = 30.0
-MAX_CATCH_UP_S = 1.0  # a clock further behind wall time than this drops the difference
 
 
 @dataclass
@@ -304,12 +303,16 @@ class Clocked(Protocol):
     def tick(self) -> None: ...
 
 
-def run_clock(server: Clocked, stop: threading.Event, period_s: float) -> None:
+def run_clock(
+    server: Clocked, stop: threading.Event, period_s: float, *, catch_up_s: float = 0.0
+) -> None:
     """Submit one tick per `period_s` of wall time until `stop`; the dispatcher runs them
-    in order, and a tick is submitted only once the one before has run. Ticks are due
-    at fixed times from the start, so a slow tick (a camera frame) is caught up on and
-    sim time keeps pace with wall time on average; `period_s` 0 runs as fast as the
-    ticks are handled."""
+    in order, and a tick is submitted only once the one before has run. A tick that
+    took longer than its period is made up for by running the following ones back to
+    back, for up to `catch_up_s` of lag (the simulation: a camera frame holds one tick
+    for tens of milliseconds, and sim time should keep pace with wall time); by default
+    none, so every tick gets at least its period (the symbolic robot: a skill lasts at
+    least its steps' worth of wall time). `period_s` 0 runs as fast as ticks are handled."""
     done = threading.Event()
 
     def tick() -> None:
@@ -324,5 +327,5 @@ def run_clock(server: Clocked, stop: threading.Event, period_s: float) -> None:
             if stop.is_set():
                 return
         if period_s > 0:
-            due = max(due + period_s, time.monotonic() - MAX_CATCH_UP_S)
+            due = max(due + period_s, time.monotonic() - catch_up_s)
             stop.wait(max(0.0, due - time.monotonic()))
