@@ -14,7 +14,7 @@ from services.runtime.lifecycle import ServiceContext, run_service
 from services.world.disturbance_script import load_script
 from services.world.robot import SkillRefused
 from services.world.robot_journal import RobotJournal
-from services.world.robot_server import DEFAULT_EFFECTS_PATIENCE_S, run_clock
+from services.world.robot_server import add_robot_arguments, run_clock
 from services.world.scene import load_scene
 
 log = logging.getLogger("refplan.sim")
@@ -56,24 +56,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         help="cameras that render, comma-separated, 'all' or 'none'; ground truth goes "
         "out at the scene cameras' frame steps either way (default: %(default)s)",
     )
-    parser.add_argument(
-        "--disturbances",
-        type=Path,
-        metavar="FILE",
-        help="TOML script: [[disturbances]] with disturbance_id, change, when",
-    )
-    parser.add_argument(
-        "--run-dir",
-        type=Path,
-        help="the run's folder: the simulation journals its clock, inputs and consumed "
-        "disturbances in <run-dir>/sim and re-simulates them after a restart",
-    )
-    parser.add_argument(
-        "--effects-patience-s",
-        type=float,
-        default=DEFAULT_EFFECTS_PATIENCE_S,
-        help="sim seconds a skill's effects are offered to a kb that does not answer, "
-        "for calls without a deadline (default: %(default)s)",
+    add_robot_arguments(
+        parser,
+        "the simulation journals its clock, inputs and consumed disturbances in <run-dir>/sim and re-simulates them after a restart",
     )
     return parser.parse_args(argv)
 

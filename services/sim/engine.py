@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import sapien  # type: ignore[import-untyped]  # ships no type information
 
 from schemas.camera import Pose as WirePose
-from schemas.disturb import AddObject, AtStep, Disturbance, MoveObject, OnSkill, RemoveObject
+from schemas.disturb import AddObject, AtStep, Disturbance, MoveObject, RemoveObject
 from schemas.sim import SimInput
 from schemas.skills import SkillCall, SkillStatus
 from services.sim.geometry import yaw_quat
@@ -38,6 +38,7 @@ from services.sim.skills import (
     place_skill,
 )
 from services.sim.world import SimWorld, object_height_m
+from services.world.disturbance_script import fired_on
 from services.world.region_map import RegionMap
 from services.world.robot import SkillRefused
 from services.world.scene import Pose2D, region_map_of
@@ -275,14 +276,7 @@ class Simulation:
         robot.drive_arm(robot.arm())
 
     def _triggered(self, call: SkillCall, status: SkillStatus) -> list[Output]:
-        fired = [
-            d
-            for d in self.pending
-            if isinstance(d.when, OnSkill)
-            and d.when.action == call.action
-            and d.when.status is status
-            and (not d.when.args or tuple(d.when.args) == tuple(call.args))
-        ]
+        fired = fired_on(self.pending, call.action, tuple(call.args), status)
         return [self._apply(d) for d in fired]
 
     def _apply(self, disturbance: Disturbance) -> WorldChange:

@@ -13,7 +13,7 @@ from services.skills.symbolic import SymbolicRobot
 from services.world.disturbance_script import load_script
 from services.world.robot import SkillRefused
 from services.world.robot_journal import RobotJournal
-from services.world.robot_server import DEFAULT_EFFECTS_PATIENCE_S, RobotServer, run_clock
+from services.world.robot_server import RobotServer, add_robot_arguments, run_clock
 
 
 def _duration(text: str) -> tuple[str, int]:
@@ -65,24 +65,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         metavar="ACTION:N",
         help="make the N-th call of ACTION fail (repeatable)",
     )
-    parser.add_argument(
-        "--disturbances",
-        type=Path,
-        metavar="FILE",
-        help="TOML script: [[disturbances]] with disturbance_id, change, when",
-    )
-    parser.add_argument(
-        "--run-dir",
-        type=Path,
-        help="the run's folder: the robot journals its clock, consumed disturbances and "
-        "calls in <run-dir>/skills and resumes from them after a restart",
-    )
-    parser.add_argument(
-        "--effects-patience-s",
-        type=float,
-        default=DEFAULT_EFFECTS_PATIENCE_S,
-        help="sim seconds a skill's effects are offered to a kb that does not answer, "
-        "for calls without a deadline (default: %(default)s)",
+    add_robot_arguments(
+        parser,
+        "the robot journals its clock, consumed disturbances and calls in <run-dir>/skills and resumes from them after a restart",
     )
     return parser.parse_args(argv)
 

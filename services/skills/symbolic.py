@@ -18,10 +18,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
+from schemas.disturb import AtStep, Disturbance, MoveObject
 from schemas.skills import SkillCall, SkillStatus
 from services.pddl import Fact, PddlError, Problem, State
 from services.pddl.semantics import effects, is_applicable
+from services.world.disturbance_script import fired_on
 from services.world.robot import Output, SkillRefused, SkillUpdate, WorldChange
 from services.world.robot_journal import RobotMemory
 
@@ -166,14 +167,7 @@ class SymbolicRobot:
         )
 
     def _triggered(self, call: SkillCall, status: SkillStatus) -> list[Output]:
-        fired = [
-            d
-            for d in self.pending
-            if isinstance(d.when, OnSkill)
-            and d.when.action == call.action
-            and d.when.status is status
-            and (not d.when.args or tuple(d.when.args) == tuple(call.args))
-        ]
+        fired = fired_on(self.pending, call.action, tuple(call.args), status)
         return [self._apply(d) for d in fired]
 
     def _apply(self, disturbance: Disturbance) -> WorldChange:

@@ -98,3 +98,18 @@ def _disturbance(entry: DisturbanceEntry) -> Disturbance:
         case None:
             when = None
     return Disturbance(disturbance_id=entry.disturbance_id, change=change, when=when)
+
+
+def fired_on(
+    pending: list[Disturbance], action: str, args: tuple[str, ...], status: SkillStatus
+) -> list[Disturbance]:
+    """The pending disturbances a skill event sets off: those waiting `OnSkill` of this
+    action and status, and of these arguments if they name any."""
+    return [
+        d
+        for d in pending
+        if isinstance(d.when, OnSkill)
+        and d.when.action == action
+        and d.when.status is status
+        and (not d.when.args or tuple(d.when.args) == tuple(args))
+    ]

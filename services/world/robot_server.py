@@ -22,11 +22,13 @@ Rules:
 
 from __future__ import annotations
 
+import argparse
 import collections
 import logging
 import threading
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Protocol
 
 from schemas.clock import CLOCK, Clock
@@ -329,3 +331,22 @@ def run_clock(
         if period_s > 0:
             due = max(due + period_s, time.monotonic() - catch_up_s)
             stop.wait(max(0.0, due - time.monotonic()))
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser, journal: str) -> None:
+    """The options every robot process takes: its disturbance script, its run folder
+    (`journal`: what it journals there, in words) and the kb's patience for effects."""
+    parser.add_argument(
+        "--disturbances",
+        type=Path,
+        metavar="FILE",
+        help="TOML script: [[disturbances]] with disturbance_id, change, when",
+    )
+    parser.add_argument("--run-dir", type=Path, help=f"the run's folder: {journal}")
+    parser.add_argument(
+        "--effects-patience-s",
+        type=float,
+        default=DEFAULT_EFFECTS_PATIENCE_S,
+        help="sim seconds a skill's effects are offered to a kb that does not answer, "
+        "for calls without a deadline (default: %(default)s)",
+    )
