@@ -33,7 +33,7 @@ from services.bench.faults_bench import GOAL, SERVICES, GoalFollower, derived_st
 from services.bench.running_stack import RunningStack, wait_until
 from services.recorder.runs import open_run
 from services.runtime.codec import decode
-from tests.kb.tiny_disk import mount_tiny_disk
+from tests.kb.tiny_disk import TinyDisk, mount_tiny_disk
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -128,8 +128,15 @@ def test_a_supervisor_killed_mid_goal_leaves_no_process_and_a_readable_recording
     assert any(t.endswith("executor/events") for t in topics)
 
 
-def test_a_full_disk_mid_goal_is_survived_and_recording_resumes(tmp_path: Path) -> None:
-    disk = next(mount_tiny_disk(tmp_path / "run" / "recordings", size_kib=4096))
+@pytest.fixture
+def run_disk(tmp_path: Path) -> Iterator[TinyDisk]:
+    """A 4 MiB tmpfs as the run's recordings folder (journals and recordings)."""
+    yield from mount_tiny_disk(tmp_path / "run" / "recordings", size_kib=4096)
+
+
+def test_a_full_disk_mid_goal_is_survived_and_recording_resumes(
+    tmp_path: Path, run_disk: TinyDisk
+) -> None:
     with (
         (tmp_path / "up.log").open("w") as log,
         RunningStack(derived_stack(tmp_path, 0.01), tmp_path / "run", log) as up,
@@ -137,10 +144,10 @@ def test_a_full_disk_mid_goal_is_survived_and_recording_resumes(tmp_path: Path) 
         up.wait_ready(len(SERVICES))
         follower, clocks = follow(up, "fetch")
         submit(up, "fetch")
-        wait_until(lambda: follower.started("grasp"), 30, "the grasp")
-        disk.fill()
+        wait_until(lambda: follower.started("approach"), 30, "the first step")
+        run_disk.fill()
         clocks.wait_steps(100)
-        disk.free()
+        run_disk.free()
         end = wait_until(follower.end, GOAL_BOUND_S, "the goal to end")
         assert isinstance(end, GoalReached), [type(e.event).__name__ for e in follower.seen()]
         assert all(s.restarts == 0 for s in up.services().values()), up.services()

@@ -18,12 +18,17 @@ TINY_DISK_KIB = 256
 
 
 class TinyDisk:
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, size_kib: int = TINY_DISK_KIB) -> None:
         self.path = path
+        self.size_kib = size_kib
         self._filler = path / "filler.bin"
 
     def fill(self) -> None:
-        """Take every free block (a short write or ENOSPC marks the end)."""
+        """Take every free block (a short write or ENOSPC marks the end). Refuses unless
+        the folder is still the tiny file system (never fill the machine's own disk)."""
+        stat = os.statvfs(self.path)
+        if not os.path.ismount(self.path) or stat.f_blocks * stat.f_frsize > self.size_kib * 2048:
+            raise AssertionError(f"{self.path} is not the {self.size_kib} KiB tmpfs any more")
         block = b"\0" * 4096
         with self._filler.open("ab", buffering=0) as file:
             while True:
@@ -53,7 +58,7 @@ def mount_tiny_disk(path: Path, size_kib: int = TINY_DISK_KIB) -> Iterator[TinyD
     ):
         pytest.skip(f"cannot mount a tmpfs for a full disk: {done.stderr.strip()}")
     try:
-        yield TinyDisk(path)
+        yield TinyDisk(path, size_kib)
     finally:
         subprocess.run(["umount", "-l", str(path)], capture_output=True, timeout=10, check=False)
 
