@@ -20,6 +20,7 @@ from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
+from schemas.scene3d import SIM_SCENE, SIM_TF
 from schemas.sim import SIM_INPUT, SIM_TRUTH
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
@@ -35,6 +36,8 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     SIM_DISTURB,
     SIM_TRUTH,
     SIM_INPUT,
+    SIM_TF,
+    SIM_SCENE,
     PERCEPTION_OBJECTS,
     KB_STATE,
     KB_DELTA,

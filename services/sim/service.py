@@ -6,7 +6,8 @@ Per tick (one physics step, run on the bus dispatcher like every handler):
    steps), skill events and kb updates through the server's outbox (services/world/
    robot_server.py: effects reach the kb before the event, retried until the deadline);
 2. at each camera frame step of the scene (every 1 / (rate_hz * dt) steps): `sim/truth`,
-   then the due cameras' JPEG `CompressedImage` and `CameraInfo` on
+   the frame transforms for viewers (`sim/tf`; `sim/scene` at the first frame and when
+   objects come or go, services/sim/scene3d.py), then the due cameras' JPEG `CompressedImage` and `CameraInfo` on
    `sim/camera/<name>/image|info`. Rendering runs in the tick, so it holds the physics
    loop for one frame at most; the clock loop then catches up (`run_clock`).
 
@@ -22,10 +23,12 @@ import logging
 import msgspec
 
 from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CompressedImage, Time
+from schemas.scene3d import SIM_SCENE, SIM_TF
 from schemas.sim import SIM_INPUT, SIM_TRUTH, SimInput
 from services.runtime.bus import Bus
 from services.sim.camera import CameraRig
 from services.sim.robot import SimRobot
+from services.sim.scene3d import SceneKeeper, transforms
 from services.sim.truth import truth, truth_due
 from services.world.robot_journal import InputTaken, RobotJournal
 from services.world.robot_server import DEFAULT_EFFECTS_PATIENCE_S, RobotServer
@@ -60,6 +63,7 @@ class SimService:
         )
         robot.on_input = self.on_input
         self.frames = 0
+        self.scene = SceneKeeper()
 
     def start(self) -> None:
         self.server.start()
@@ -80,6 +84,9 @@ class SimService:
             return
         grip = sim.hand.grip
         self.bus.publish(SIM_TRUTH, truth(world, held="" if grip is None else grip.name))
+        if (update := self.scene.update(world)) is not None:
+            self.bus.publish(SIM_SCENE, update)
+        self.bus.publish(SIM_TF, transforms(world))
         if self.rig is None or not self.rig.due(world.step):
             return
         for frame in self.rig.render():

@@ -21,6 +21,7 @@ from services.sim.fetch import Fetch
 from services.sim.geometry import rpy_quat, yaw_quat
 from services.world.scene import Box, Cylinder, Scene, SceneObject, shared_wall
 
+WALL_RGB = (0.85, 0.85, 0.8)
 # SAPIEN's cylinder axis is x; this turns it upright (z).
 _UPRIGHT = sapien.Pose(q=[0.7071067811865476, 0.0, 0.7071067811865476, 0.0])
 
@@ -114,8 +115,8 @@ def build_world(scene: Scene) -> SimWorld:
     world.set_ambient_light([0.45, 0.45, 0.45])
     world.add_directional_light([0.3, 0.2, -1.0], [0.75, 0.75, 0.75])
     ground = world.add_ground(0.0, render_half_size=[6.0, 6.0])
-    for index, (center, half) in enumerate(_walls(scene)):
-        _static_box(world, f"wall{index}", center, half, (0.85, 0.85, 0.8))
+    for index, (center, half) in enumerate(wall_boxes(scene)):
+        _static_box(world, f"wall{index}", center, half, WALL_RGB)
     for furniture in spec.furniture:
         builder = world.create_actor_builder()
         for part in furniture.parts:
@@ -179,7 +180,7 @@ def _static_box(
 Vec3 = tuple[float, float, float]
 
 
-def _walls(scene: Scene) -> list[tuple[Vec3, Vec3]]:
+def wall_boxes(scene: Scene) -> list[tuple[Vec3, Vec3]]:
     """Boxes (centre, half size) of the walls two rooms share, each cut at its doorways."""
     spec = scene.spec
     height, thickness = spec.walls.height_m, spec.walls.thickness_m

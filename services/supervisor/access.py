@@ -38,6 +38,7 @@ from schemas.perception import PERCEPTION_OBJECTS
 from schemas.plans import PLANNER_PLAN
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
+from schemas.scene3d import SIM_SCENE, SIM_TF
 from schemas.sim import SIM_INPUT, SIM_TRUTH
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
@@ -65,6 +66,8 @@ OWNERS: dict[str, Access] = {
     CAMERA_INFO.path: Access(owners=("sim",)),
     SIM_TRUTH.path: Access(owners=("sim",)),
     SIM_INPUT.path: Access(owners=("sim",)),
+    SIM_TF.path: Access(owners=("sim",)),
+    SIM_SCENE.path: Access(owners=("sim",)),
     SIM_SKILL.path: Access(owners=ROBOT, callers=("executor",)),
     SIM_SKILL_EVENTS.path: Access(owners=ROBOT),
     SIM_SKILL_CANCEL.path: Access(owners=ROBOT, callers=("executor",)),

@@ -1,5 +1,6 @@
-"""Ground truth (`sim/truth`) is for tests, benchmarks and re-simulation: no decision
-service (nor the shared layer they are built from) reads it."""
+"""Ground truth (`sim/truth`) is for tests, benchmarks and re-simulation, and the 3D scene
+drawn from it (`sim/tf`, `sim/scene`) for viewers: no decision service (nor the shared
+layer they are built from) reads them."""
 
 from __future__ import annotations
 
@@ -10,18 +11,23 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 DECIDING = ("kb", "goals", "planner", "executor", "skills", "world", "perception", "pddl")
-TRUTH_NAMES = frozenset({"SIM_TRUTH", "SimTruth", "ObjectPose"})
+TRUTH_NAMES = {
+    "schemas.sim": frozenset({"SIM_TRUTH", "SimTruth", "ObjectPose"}),
+    "schemas.scene3d": frozenset({"SIM_TF", "SIM_SCENE", "FrameTransforms", "SceneUpdate"}),
+}
+TRUTH_KEYS = ("sim/truth", "sim/tf", "sim/scene")
 
 
 def truth_uses(path: Path) -> list[str]:
     uses = []
     for node in ast.walk(ast.parse(path.read_text(), str(path))):
-        if isinstance(node, ast.ImportFrom) and node.module == "schemas.sim":
-            uses += [f"{path}:{node.lineno}: {a.name}" for a in node.names if a.name in TRUTH_NAMES]
+        if isinstance(node, ast.ImportFrom) and node.module in TRUTH_NAMES:
+            names = TRUTH_NAMES[node.module]
+            uses += [f"{path}:{node.lineno}: {a.name}" for a in node.names if a.name in names]
         elif (
             isinstance(node, ast.Constant)
             and isinstance(node.value, str)
-            and "sim/truth" in node.value
+            and any(key in node.value for key in TRUTH_KEYS)
         ):
             uses.append(f"{path}:{node.lineno}: {node.value!r}")
     return uses
@@ -35,4 +41,5 @@ def test_no_decision_service_reads_the_ground_truth(package: str) -> None:
 
 
 def test_the_check_sees_a_reader() -> None:
-    assert truth_uses(REPO / "services" / "sim" / "service.py")
+    uses = truth_uses(REPO / "services" / "sim" / "service.py")
+    assert any("SIM_TRUTH" in u for u in uses) and any("SIM_TF" in u for u in uses)

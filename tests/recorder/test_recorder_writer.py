@@ -5,6 +5,7 @@ from __future__ import annotations
 import collections
 import inspect
 import json
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -13,12 +14,20 @@ import pytest
 from mcap.reader import make_reader
 
 from schemas.base import Kind, Topic
+from schemas.camera import CAMERA_IMAGE
 from schemas.catalogue import TOPICS
-from services.recorder.channels import JSON_ENCODING, RAW_ENCODING, channel_for
+from schemas.scene3d import SIM_SCENE, SIM_TF
+from services.recorder.channels import JSON_ENCODING, RAW_ENCODING, WELL_KNOWN, channel_for
 from services.recorder.errors import RecorderError
 from services.recorder.payload import PayloadKind
 from services.recorder.provenance import UNKNOWN, package_versions
-from services.recorder.wellknown import COMPRESSED_IMAGE_SCHEMA, FOXGLOVE_COMPRESSED_IMAGE
+from services.recorder.wellknown import (
+    COMPRESSED_IMAGE_SCHEMA,
+    FOXGLOVE_COMPRESSED_IMAGE,
+    FOXGLOVE_FRAME_TRANSFORMS,
+    FOXGLOVE_SCENE_UPDATE,
+    foxglove_schema,
+)
 from services.recorder.writer import RunWriter
 from tests.recorder.runs import (
     GARBAGE,
@@ -106,12 +115,42 @@ def test_every_published_topic_gets_a_foxglove_shaped_schema(topic: Topic) -> No
     _assert_foxglove_shaped(json.loads(spec.schema.data))
 
 
-def test_our_compressed_image_schema_matches_the_installed_foxglove_sdk() -> None:
-    sdk = foxglove.messages.CompressedImage
-    assert sdk.get_schema().name == FOXGLOVE_COMPRESSED_IMAGE
-    fields = set(inspect.signature(sdk).parameters)
-    assert set(COMPRESSED_IMAGE_SCHEMA["properties"]) == fields
-    assert set(COMPRESSED_IMAGE_SCHEMA["properties"]["timestamp"]["properties"]) == {"sec", "nsec"}
+def _titled(schema: Any) -> Iterator[dict[str, Any]]:
+    """Every object layout in `schema` that has a title, the schema itself included."""
+    if isinstance(schema, dict):
+        if "title" in schema and "properties" in schema:
+            yield schema
+        for value in schema.values():
+            yield from _titled(value)
+    elif isinstance(schema, list):
+        for value in schema:
+            yield from _titled(value)
+
+
+@pytest.mark.parametrize("name", [name for name, _ in WELL_KNOWN.values()])
+def test_our_foxglove_schemas_match_the_installed_foxglove_sdk_level_by_level(name: str) -> None:
+    """Each layout in the JSON Schema has the fields of the SDK's message class of its
+    title (`time` and `duration` are the SDK's Timestamp and Duration)."""
+    schema = foxglove_schema(name)
+    assert getattr(foxglove.messages, name.removeprefix("foxglove.")).get_schema().name == name
+    layouts = list(_titled(schema))
+    assert len(layouts) > 1
+    for layout in layouts:
+        title = layout["title"]
+        sdk_name = {"time": "Timestamp", "duration": "Duration"}.get(title)
+        sdk = getattr(foxglove.messages, sdk_name or title.removeprefix("foxglove."))
+        fields = set(inspect.signature(sdk).parameters)
+        assert set(layout["properties"]) == fields, title
+
+
+def test_the_foxglove_topics_are_recorded_with_foxglove_schemas() -> None:
+    for path, (name, body) in WELL_KNOWN.items():
+        spec = channel_for(f"refplan/{NAMESPACE}/{path.replace('*', 'front')}", PayloadKind.JSON)
+        assert spec.schema is not None and spec.schema.name == name
+        assert json.loads(spec.schema.data) == body
+    assert WELL_KNOWN[SIM_TF.path][0] == FOXGLOVE_FRAME_TRANSFORMS
+    assert WELL_KNOWN[SIM_SCENE.path][0] == FOXGLOVE_SCENE_UPDATE
+    assert WELL_KNOWN[CAMERA_IMAGE.path][0] == FOXGLOVE_COMPRESSED_IMAGE
 
 
 def test_a_recording_is_never_overwritten(recording: Path) -> None:

@@ -55,8 +55,9 @@ def test_the_committed_recording_re_simulates_bit_exact() -> None:
 
 
 def test_an_input_one_step_late_is_caught_at_the_first_frame_after_it(tmp_path: Path) -> None:
-    """The first grasp one step later: the person moves the cup (on that grasp's start)
-    one step later, so the cup lands differently - seen at the next frame."""
+    """The first grasp one step later: the arm starts one step later and the person moves
+    the cup (on that grasp's start) one step later - seen at the next frame, in the cup
+    or in the robot (which of them differs first depends on the recorded run's timing)."""
     moved: list[int] = []
 
     def later(payload: bytes) -> bytes | None:
@@ -70,7 +71,7 @@ def test_an_input_one_step_late_is_caught_at_the_first_frame_after_it(tmp_path: 
     difference = result.difference
     assert difference is not None and not result.same
     assert difference.step == (moved[0] // FRAME_STEPS + 1) * FRAME_STEPS, difference
-    assert difference.what.startswith("cup1 "), difference  # the first object listed
+    assert difference.what.startswith(("cup1 ", "robot ")), difference
     assert result.frames == moved[0] // FRAME_STEPS  # every frame before it was equal
 
 

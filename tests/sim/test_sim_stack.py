@@ -5,6 +5,7 @@ and the robot puts the cup on the dining table - in the physics, not only in the
 
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
@@ -20,10 +21,13 @@ import pytest
 
 from schemas.camera import CameraInfo, CompressedImage
 from schemas.clock import CLOCK, Clock
+from schemas.scene3d import SIM_SCENE, SIM_TF, FrameTransforms, SceneUpdate
 from schemas.sim import SIM_INPUT, SIM_TRUTH, SimInput, SimTruth
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
 from services.recorder.recovery import RecordingScan
+from services.recorder.wellknown import FOXGLOVE_FRAME_TRANSFORMS, FOXGLOVE_SCENE_UPDATE
 from services.replay.resim import resim_recording
+from tests.support.foxglove import validator, world_pose
 from tests.support.net import client_bus
 from tests.support.sim_stack import sim_stack
 from tests.support.up import Up
@@ -48,6 +52,8 @@ class Seen:
     clock: list[Clock] = field(default_factory=list)
     images: list[CompressedImage] = field(default_factory=list)
     infos: list[CameraInfo] = field(default_factory=list)
+    tf: list[FrameTransforms] = field(default_factory=list)
+    scene: list[SceneUpdate] = field(default_factory=list)
 
     @classmethod
     def of(cls, recording: Path) -> Seen:
@@ -57,9 +63,14 @@ class Seen:
             SIM_INPUT.path: (seen.inputs, SimInput),
             SIM_SKILL_EVENTS.path: (seen.events, SkillEvent),
             CLOCK.path: (seen.clock, Clock),
+            SIM_TF.path: (seen.tf, FrameTransforms),
+            SIM_SCENE.path: (seen.scene, SceneUpdate),
         }
+        schemas = {SIM_TF.path: FOXGLOVE_FRAME_TRANSFORMS, SIM_SCENE.path: FOXGLOVE_SCENE_UPDATE}
         for message in RecordingScan(recording).messages():
             path = message.channel.topic.split("/", 2)[2]
+            if path in schemas:  # valid per Foxglove's own schema, as Foxglove reads it
+                validator(schemas[path])(json.loads(message.data))
             if path in into:
                 found, kind = into[path]
                 found.append(msgspec.json.decode(message.data, type=kind))
@@ -190,6 +201,38 @@ def test_the_recording_holds_the_simulations_topics(run: Run) -> None:
     for path in ("sim/truth", "sim/input", "sim/clock", "sim/skill/events", "kb/delta"):
         assert path in topics, path
     assert "sim/camera/pantry/image" in topics and "sim/camera/pantry/info" in topics
+
+
+def test_the_recording_draws_the_3d_scene_with_foxgloves_schemas(run: Run) -> None:
+    """`refplan inspect` names Foxglove's schemas; every message was valid per them (`Seen`)."""
+    inspect = subprocess.run(
+        [sys.executable, "-m", "services.cli.main", "inspect", "--json", str(run.recording)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert inspect.returncode == 0, inspect.stderr
+    channels = {c["topic"].split("/", 2)[2]: c for c in json.loads(inspect.stdout)["channels"]}
+    assert channels["sim/tf"]["schema_name"] == "foxglove.FrameTransforms"
+    assert channels["sim/scene"]["schema_name"] == "foxglove.SceneUpdate"
+    assert channels["sim/tf"]["schema_encoding"] == "jsonschema"
+    assert channels["sim/tf"]["message_count"] == len(run.seen.truth)
+    first = run.seen.scene[0]
+    ids = {e.id for e in first.entities}
+    assert {"furniture/shelf-left", "furniture/shelf-right", "furniture/dining-table"} <= ids
+    assert "object/cup1" in ids
+
+
+def test_every_truth_frame_has_transforms_of_every_object_and_the_base(run: Run) -> None:
+    tf_at = {tf.step: tf for tf in run.seen.tf}
+    for truth in run.seen.truth:
+        tf = tf_at[truth.step]
+        for obj in truth.objects:
+            pose = world_pose(tf, f"object/{obj.name}")
+            assert tuple(float(v) for v in pose.p) == obj.pose.position, (truth.step, obj.name)
+        base = world_pose(tf, "robot/base_link")
+        assert np.allclose(base.p[:2], truth.base.position[:2], atol=1e-4), truth.step
+        assert "camera/pantry" in {t.child_frame_id for t in tf.transforms}
 
 
 def test_the_fresh_run_re_simulates_bit_exact(run: Run) -> None:
