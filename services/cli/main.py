@@ -37,6 +37,7 @@ COMMANDS: tuple[str, ...] = (
     "plan",
     "goal",
     "watch",
+    "disturb",
     "replay",
     "session",
 )

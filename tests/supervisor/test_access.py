@@ -52,8 +52,14 @@ def test_only_the_kb_publishes_deltas_and_serves_queries_and_updates() -> None:
         "refplan/default/executor/goal",
         "refplan/default/goals/session",
         "refplan/default/supervisor/status",
+        "refplan/default/sim/disturb",  # refplan disturb
     }
     assert allowed(acl, "cli", "ingress", "put") == set()
+    # Only the simulation draws the 3D scene for viewers.
+    for user in USERS + ["sim"]:
+        publishes = allowed(access_control("default", [*USERS, "sim"]), user, "ingress", "put")
+        for key in ("refplan/default/sim/tf", "refplan/default/sim/scene"):
+            assert (key in publishes) == (user == "sim"), (user, key)
 
 
 def test_rule_ids_are_unique_and_no_rule_is_empty() -> None:
