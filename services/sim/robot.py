@@ -5,8 +5,9 @@ It turns the engine's outputs, which say what the physics shows, into facts for 
   domain's action model in the kb's state at that moment, as the symbolic robot does);
   a failed skill changes nothing;
 - a disturbance sets the moved object's `position` to the furniture whose region now
-  holds it, or makes it unknown (the fact removed) when it rests in no region or was
-  removed; a person taking it out of the gripper also empties the arm.
+  holds it, or to the domain's constant `nowhere` (lost to the robot) when it rests in no
+  region or was removed - a fluent always has a value, so the kb refuses to drop it; a
+  person taking it out of the gripper also empties the arm.
 So no fact goes to the kb that the world does not show, until the perception issue
 makes the camera the source of object positions.
 
@@ -38,6 +39,7 @@ log = logging.getLogger("refplan.sim")
 
 PLACE_FUNCTION = "position"
 ARM_EMPTY = "arm-empty"
+NOWHERE = "nowhere"  # the household domain's constant base of things lost to the robot
 
 
 @dataclass
@@ -152,12 +154,8 @@ class SimRobot:
     def _change_facts(self, change: PhysicalChange) -> WorldChange:
         obj, robot = change.object, self.robot_name
         was = self.state.value(PLACE_FUNCTION, (obj,))
-        add: set[Fact] = set()
+        add = {Fact(PLACE_FUNCTION, (obj, change.base or NOWHERE))}
         remove: set[Fact] = set()
-        if change.base:
-            add.add(Fact(PLACE_FUNCTION, (obj, change.base)))
-        elif was is not None:
-            remove.add(Fact(PLACE_FUNCTION, (obj, was)))
         if was == robot and change.base != robot:
             add.add(Fact(ARM_EMPTY, (robot,)))
         return WorldChange(change.disturbance_id, frozenset(add), frozenset(remove))

@@ -128,15 +128,15 @@ def test_a_disturbance_reaches_the_kb_as_the_facts_the_world_shows(rig: Rig) -> 
     assert [(f.predicate, f.args) for f in rig.updates[1].add] == [
         ("position", ("cup1", "shelf-right"))
     ]
-    # The mirror of the kb is a test double's: it never sent a delta, so the robot's
-    # state still says shelf-left, and removal takes that fact away.
+    # A removed object is lost to the robot: its position becomes `nowhere` (a fluent
+    # always has a value; the real kb refuses an update that leaves it without one).
     rig.client.request(
         SIM_DISTURB, Disturbance(disturbance_id="d2", change=RemoveObject(object="cup1"))
     )
     rig.ticks_until(lambda: len(rig.updates) == 3)
     gone = rig.updates[2]
-    assert not gone.add and [(f.predicate, f.args) for f in gone.remove] == [
-        ("position", ("cup1", "shelf-left"))
+    assert not gone.remove and [(f.predicate, f.args) for f in gone.add] == [
+        ("position", ("cup1", "nowhere"))
     ]
 
 

@@ -56,7 +56,7 @@ def test_only_the_kb_publishes_deltas_and_serves_queries_and_updates() -> None:
     }
     assert allowed(acl, "cli", "ingress", "put") == set()
     # Only the simulation draws the 3D scene for viewers.
-    for user in USERS + ["sim"]:
+    for user in [*USERS, "sim"]:
         publishes = allowed(access_control("default", [*USERS, "sim"]), user, "ingress", "put")
         for key in ("refplan/default/sim/tf", "refplan/default/sim/scene"):
             assert (key in publishes) == (user == "sim"), (user, key)
