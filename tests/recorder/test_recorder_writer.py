@@ -172,3 +172,13 @@ def _assert_foxglove_shaped(schema: dict[str, Any]) -> None:
     assert schema["type"] == "object"
     assert "$ref" not in schema
     assert isinstance(schema["properties"], dict) and schema["properties"]
+
+
+def test_a_descriptor_set_that_is_not_protobuf_is_refused_with_the_reason() -> None:
+    from services.recorder.foxglove_layouts import DescriptorError, layout_schema
+
+    good = bytes(foxglove.messages.FrameTransforms.get_schema().data)
+    with pytest.raises(DescriptorError, match="past the end"):
+        layout_schema("foxglove.FrameTransforms", b"\x0a\xff")  # a length never ending
+    with pytest.raises(DescriptorError, match=r"no message \.foxglove\.Nothing"):
+        layout_schema("foxglove.Nothing", good)
