@@ -23,6 +23,7 @@ from schemas.rpc import RPC_EXCHANGE
 from schemas.sim import SIM_INPUT, SIM_TRUTH
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
+from schemas.taken import TAKEN_INPUTS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
 
 TOPICS: tuple[Topic[Any, Any], ...] = (
@@ -50,6 +51,7 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     RECORDER_STATUS,
     RECORDER_STATUS_QUERY,
     RPC_EXCHANGE,
+    TAKEN_INPUTS,
     HEALTH,
     LOG,
 )

@@ -16,6 +16,10 @@ Rules:
 - Time is the robot's: `sim/clock` drives skill deadlines and stamps every event.
 - The robot's health token (`health/<robot>`) tells when it went away and came back; one
   that stays away `ROBOT_PATIENCE_S` ends the goal.
+- What no other recorded message places is said on `inputs/executor` as it is taken
+  (`schemas.taken`): each plan reply, each change of the robot's token, and at start the
+  goal taken up from the run's folder; so decision replay gives a replayed executor the
+  same inputs at the same places, and re-creates a restarted one where it restarted.
 """
 
 from __future__ import annotations
@@ -48,6 +52,7 @@ from schemas.skills import (
     SkillCancel,
     SkillEvent,
 )
+from schemas.taken import TAKEN_INPUTS, ReplyTaken, Started, TakenChange, TakenInput, TokenSeen
 from schemas.world import KB_DELTA, WorldDelta
 from services.executor.deadlines import SkillBudgets
 from services.executor.execution import (
@@ -72,6 +77,7 @@ ROBOT_PATIENCE_S = 30.0  # how long a robot whose health token went away is wait
 SKILL_CALL_TIMEOUT_S = 10.0
 ACTIVE_GOAL_FILE = "active-goal.json"
 DEFAULT_ROBOT = "skills"
+SERVICE = "executor"
 
 
 class ActiveGoal(msgspec.Struct, frozen=True, kw_only=True):
@@ -136,9 +142,18 @@ class ExecutorService:
     def resume(self) -> None:
         """Take up the goal a previous executor process was working on, if any."""
         path = self._active_path()
-        if path is None or not path.exists():
+        previous = None
+        if path is not None and path.exists():
+            previous = msgspec.json.decode(path.read_bytes(), type=ActiveGoal)
+        self.take_up(previous)
+
+    def take_up(self, previous: ActiveGoal | None) -> None:
+        """Start taking inputs as the executor after one that left `previous` (None: no
+        goal); said on `inputs/executor` first, so replay re-creates this process here."""
+        self._took(Started(resumed=None if previous is None else msgspec.to_builtins(previous)))
+        if previous is None:
             return
-        active = msgspec.json.decode(path.read_bytes(), type=ActiveGoal)
+        active = previous
         resumed = ActiveGoal(request=active.request, attempt=active.attempt + 1, steps=active.steps)
         log.info(
             "resuming goal %s after a restart (attempt %d)", active.request.goal_id, resumed.attempt
@@ -223,9 +238,10 @@ class ExecutorService:
         if self.execution is not None and self._active():
             self._run(self.execution, self.execution.on_clock(clock.stamp_ns))
 
-    def on_robot_token(self, _key: str, alive: bool) -> None:
+    def on_robot_token(self, key: str, alive: bool) -> None:
         if alive == self.robot_up:
             return
+        self._took(TokenSeen(key=key, alive=alive))
         self.robot_up = alive
         log.info("robot %s %s", self.robot, "is back" if alive else "went away")
         if self._robot_timer is not None:
@@ -293,11 +309,15 @@ class ExecutorService:
         )
         patience_s = self.service_patience_s
 
+        plan_key = self.bus.key(PLANNER_PLAN)
+
         def on_reply(reply: PlanReply) -> None:
+            self._took(ReplyTaken(key=plan_key, request=msgspec.to_builtins(request)))
             if self._current(execution):
                 self._run(execution, execution.on_plan(reply))
 
         def on_error(error: RequestError) -> None:
+            self._took(ReplyTaken(key=plan_key, request=msgspec.to_builtins(request), ok=False))
             if not self._current(execution):
                 return
             detail = f"{error.code.value}: {error.reply.detail}"
@@ -363,6 +383,14 @@ class ExecutorService:
             on_error=on_error,
             timeout_s=SKILL_CALL_TIMEOUT_S,
         )
+
+    def _took(self, change: TakenChange) -> None:
+        """Say where this input was taken: after the sim time and revision seen so far."""
+        service = self.bus.service or SERVICE
+        taken = TakenInput(
+            stamp_ns=self.sim_ns, service=service, input=change, revision=self.world.revision
+        )
+        self.bus.publish(TAKEN_INPUTS, taken, service)
 
     def _emit(self, goal_id: str, command: Emit) -> None:
         log.info("%s: %s", goal_id, type(command.event).__name__)

@@ -27,10 +27,12 @@ SOURCE_METADATA_KEY = "refplan.source"  # MCAP channel metadata: the publishing 
 @dataclass(frozen=True, slots=True)
 class Origin:
     """Who published a sample: `source` names the publishing entity (Zenoh id and entity
-    id), `sequence` counts its samples."""
+    id), `sequence` counts its samples; `published_ns` is its Zenoh timestamp (the
+    publisher session's hybrid logical clock, ns since the epoch; 0 when it has none)."""
 
     source: str
     sequence: int
+    published_ns: int = 0
 
 
 OriginCallback = Callable[[str, bytes, "Origin | None"], None]
@@ -65,7 +67,8 @@ def capture(bus: Bus, pattern: str, callback: OriginCallback) -> Declaration:
         origin = None
         if info is not None:
             source = f"{info.source_id.zid}:{info.source_id.eid}"
-            origin = Origin(source=source, sequence=info.source_sn)
+            published_ns = _ntp64_ns(str(sample.timestamp)) if sample.timestamp else 0
+            origin = Origin(source=source, sequence=info.source_sn, published_ns=published_ns)
         submit(lambda: callback(key, payload, origin))
 
     subscriber = zenoh.ext.declare_advanced_subscriber(
@@ -75,3 +78,10 @@ def capture(bus: Bus, pattern: str, callback: OriginCallback) -> Declaration:
         history=zenoh.ext.HistoryConfig(max_samples=HISTORY_SAMPLES),
     )
     return _Undeclare(subscriber)
+
+
+def _ntp64_ns(timestamp: str) -> int:
+    """Nanoseconds of a Zenoh timestamp's lossless form `<NTP64>/<id>` (32 bits of seconds,
+    32 of fraction)."""
+    ntp64 = int(timestamp.split("/", 1)[0])
+    return (ntp64 >> 32) * 1_000_000_000 + (((ntp64 & 0xFFFFFFFF) * 1_000_000_000) >> 32)

@@ -10,8 +10,11 @@ Rules:
   (`channels`); a sample's publisher (`capture.Origin`) is the channel's metadata
   `SOURCE_METADATA_KEY` ("" when unknown). Schemas once per distinct schema, shared by the
   channels that use it.
-- `log_time` and `publish_time` are the payload's sim stamp (`payload.Stamper`), never the
-  wall clock; MCAP allows any order and readers sort (ties replay in write order).
+- `log_time` is the payload's sim stamp (`payload.Stamper`), never the wall clock; MCAP
+  allows any order and readers sort (ties replay in write order). `publish_time` is the
+  publisher's Zenoh timestamp (`capture.Origin.published_ns`, a hybrid logical clock: the
+  order of publication across publishers) when the sample carries one, else the log time;
+  it orders, nothing decides from it.
   `sequence` is the publisher's own number of the sample when it is known (so the same
   sample recorded in two part files is recognised), else counts the channel's messages
   from 0.
@@ -134,7 +137,7 @@ class RunWriter:
             channel_id=channel.id,
             log_time=log_time_ns,
             data=payload,
-            publish_time=log_time_ns,
+            publish_time=origin.published_ns if origin and origin.published_ns else log_time_ns,
             sequence=sequence,
         )
         channel.next_sequence += 1

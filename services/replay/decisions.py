@@ -41,7 +41,7 @@ from services.replay.registry import (
     gated_topics,
 )
 from services.replay.run import read_run
-from services.replay.traffic import Input, Plan, Traffic, plan_of, sort_traffic
+from services.replay.traffic import Input, Mark, Plan, Traffic, plan_of, sort_traffic
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 
 __all__ = ["Plan", "ReplayResult", "describe", "replay_decisions"]
@@ -99,8 +99,14 @@ def replay_decisions(
     namespace = run.metadata.get(RUN_METADATA, {}).get("namespace") or DEFAULT_NAMESPACE
     outputs = frozenset(t.path for r in registrations for t in r.produces)
     gated = gated_topics(registrations)
+    restartable = frozenset(r.service for r in registrations if r.rebuild is not None)
     traffic = sort_traffic(
-        run.messages, fed_topics(registrations), answered_topics(registrations), outputs, gated
+        run.messages,
+        fed_topics(registrations),
+        answered_topics(registrations),
+        outputs,
+        gated,
+        restartable,
     )
     return _replay(registrations, inputs, traffic, namespace, gated)
 
@@ -148,21 +154,44 @@ def _replay(
 
     fed: collections.Counter[str] = collections.Counter()
     differ: list[str] = []
+    by_name = {r.service: r for r in registrations}
+    running: dict[str, MemoryBus] = {}
     try:
         feeder = bus(FEEDER)
         feeder.subscribe(EXECUTOR_EVENTS, on_event)
-        _stand_in(bus(RECORDED), answered_topics(registrations), traffic)
+        recorded = bus(RECORDED)
+        _stand_in(recorded, answered_topics(registrations), traffic)
+        tokens = {k: recorded.declare_token(k) for k, there in traffic.tokens.items() if there}
         for registration in registrations:
-            registration.build(bus(registration.service, rebuilt=True), inputs)
+            running[registration.service] = bus(registration.service, rebuilt=True)
+            registration.build(running[registration.service], inputs)
             settle(f"building the {registration.service}")
         for number, item in enumerate(traffic.inputs, 1):
-            if item.release:
-                gate.reach(item.release)
-            else:
-                if not _feed(feeder, item):
-                    differ.append(f"input {number} ({item.topic.path}): {_verdict(item)}")
-                fed[item.topic.path] += 1
-            settle(f"input {number} ({item.topic.path})")
+            match item.mark:
+                case Mark.RELEASE:
+                    gate.reach(item.release)
+                case Mark.TOKEN if item.alive and item.key not in tokens:
+                    tokens[item.key] = recorded.declare_token(item.key)
+                case Mark.TOKEN if not item.alive and item.key in tokens:
+                    tokens.pop(item.key).undeclare()
+                case Mark.STOP if item.service in running:
+                    stopped = running.pop(item.service)
+                    buses.remove(stopped)
+                    stopped.close()
+                case Mark.RESTART:
+                    if item.service in running:  # its end was not recorded: it ends here
+                        old = running.pop(item.service)
+                        buses.remove(old)
+                        old.close()
+                    running[item.service] = bus(item.service, rebuilt=True)
+                    rebuild = by_name[item.service].rebuild
+                    assert rebuild is not None  # only restartable services get RESTART
+                    rebuild(running[item.service], inputs, item.resumed)
+                case Mark.INPUT:
+                    if not _feed(feeder, item):
+                        differ.append(f"input {number} ({item.topic.path}): {_verdict(item)}")
+                    fed[item.topic.path] += 1
+            settle(f"input {number} ({item.topic.path or item.mark.value})")
         gate.open_all()
         settle("the last input")
     finally:

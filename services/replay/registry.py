@@ -9,12 +9,21 @@ A service takes part in replay by having a module `services/<package>/replay.py`
     AFTER: tuple[str, ...]         # services to build before it (if they are replayed)
     def build(bus: Bus, files: Mapping[str, str]) -> None
                                    # start it on `bus` (a MemoryBus) from the run's files
+    def rebuild(bus: Bus, files: Mapping[str, str], resumed: object) -> None
+                                   # optional: start it as a process that restarted in the
+                                   # run, taking up `resumed` (its `Started` record)
 
 A `replay.py` that declares no `SERVICE` (the command line's `replay` subcommand) is not a
 registration. Replay feeds each rebuilt service the recorded messages of what it consumes unless another
 rebuilt service produces them, and answers the queryables they ask that no rebuilt service
 serves from the recorded replies. So the simulation and perception join replay by adding
 their own `replay.py`; nothing here changes.
+
+A service that restarts within a run says so on `inputs/<service>` (`schemas.taken.Started`);
+replay then ends the replayed process where the recorded one last spoke and starts a new one
+with `rebuild` where the recorded one started. A service without `rebuild` is replayed as one
+process through the whole run (the kb resumes from its journal exactly; the planner keeps no
+state).
 """
 
 from __future__ import annotations
@@ -34,6 +43,7 @@ from services.runtime.bus import Bus
 
 MODULE = "replay"
 Build = Callable[[Bus, Mapping[str, str]], None]
+Rebuild = Callable[[Bus, Mapping[str, str], object], None]
 
 
 @dataclass(frozen=True)
@@ -45,6 +55,7 @@ class Registration:
     after: tuple[str, ...]
     build: Build
     module: str
+    rebuild: Rebuild | None = None
 
 
 def discover() -> tuple[Registration, ...]:
@@ -88,7 +99,15 @@ def registration_of(module: ModuleType) -> Registration:
         after=names("AFTER"),
         build=build,  # type: ignore[arg-type]
         module=module.__name__,
+        rebuild=_optional_callable(module, "rebuild"),
     )
+
+
+def _optional_callable(module: ModuleType, name: str) -> Any:
+    value = getattr(module, name, None)
+    if value is not None and not callable(value):
+        raise ReplayError(f"{module.__name__}: {name} must be a function, got {value!r}")
+    return value
 
 
 def _tuple_of(kind: type) -> Callable[[object], bool]:
@@ -115,9 +134,15 @@ def build_order(registrations: list[Registration]) -> tuple[Registration, ...]:
 
 def fed_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[Any, Any]]:
     """Topics (by path) whose recorded messages replay feeds: consumed by a rebuilt service,
-    produced by none."""
+    produced by none; not liveliness tokens (no message records them: where a service saw
+    one change, its `inputs/<service>` record says)."""
     produced = {t.path for r in registrations for t in r.produces}
-    return {t.path: t for r in registrations for t in r.consumes if t.path not in produced}
+    return {
+        t.path: t
+        for r in registrations
+        for t in r.consumes
+        if t.path not in produced and t.kind is not Kind.LIVELINESS
+    }
 
 
 def answered_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[Any, Any]]:

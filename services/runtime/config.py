@@ -86,6 +86,9 @@ def zenoh_config_json(
         "scouting": {"multicast": {"enabled": False}, "gossip": {"enabled": False}},
         "connect": {"endpoints": connect or []},
         "listen": {"endpoints": listen or []},
+        # Every sample carries its publisher's hybrid logical clock: the recorder keeps it,
+        # so samples a restarted recorder fetches from caches find their place in the run.
+        "timestamping": {"enabled": True},
     }
     if mode == "client":
         config["connect"]["timeout_ms"] = connect_timeout_ms

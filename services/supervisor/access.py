@@ -6,7 +6,7 @@ Rules:
   Reading is not what needs guarding; writing is.
 - Only a topic's owners may publish on it; only a queryable's owners may declare it,
   receive its queries and reply; only its callers may query it and receive the replies.
-  `rpc/<service>`, `log/<service>` and `health/<service>` belong to that service alone
+  `rpc/<service>`, `inputs/<service>`, `log/<service>` and `health/<service>` belong to that service alone
   (the command line has none: it serves nothing, publishes nothing).
 - Publishers keep a cache of their last samples (Zenoh's advanced publishers, see
   `ZenohBus.put_raw`) under `<key>/@adv/...`, which `**` does not match (a chunk that
@@ -41,6 +41,7 @@ from schemas.rpc import RPC_EXCHANGE
 from schemas.sim import SIM_INPUT, SIM_TRUTH
 from schemas.skills import SIM_SKILL, SIM_SKILL_CANCEL, SIM_SKILL_EVENTS
 from schemas.supervisor import SUPERVISOR_STATUS
+from schemas.taken import TAKEN_INPUTS
 from schemas.world import KB_DELTA, KB_QUERY, KB_STATE, KB_UPDATE
 from services.runtime.credentials import CLI_USER
 
@@ -84,6 +85,7 @@ OWNERS: dict[str, Access] = {
     RECORDER_STATUS.path: Access(owners=("recorder",)),
     RECORDER_STATUS_QUERY.path: Access(owners=("recorder",), callers=(EVERYONE,)),
     RPC_EXCHANGE.path: Access(owners=(SELF,)),
+    TAKEN_INPUTS.path: Access(owners=(SELF,)),
     HEALTH.path: Access(owners=(SELF,)),
     LOG.path: Access(owners=(SELF,)),
 }
