@@ -223,6 +223,7 @@ class ExecutorService:
         self.sim_ns = max(self.sim_ns, delta.stamp_ns)
         if self.world.apply(delta) and self._active():
             assert self.execution is not None
+            self._sim_time_seen(self.execution, delta.stamp_ns)
             self._run(
                 self.execution,
                 self.execution.on_world(self.world.state, self.world.revision, delta.expected),
@@ -231,12 +232,20 @@ class ExecutorService:
     def on_skill_event(self, event: SkillEvent, _key: str) -> None:
         self.sim_ns = max(self.sim_ns, event.stamp_ns)
         if self.execution is not None and self._active():
+            self._sim_time_seen(self.execution, event.stamp_ns)
             self._run(self.execution, self.execution.on_skill_event(event))
 
     def on_clock(self, clock: Clock, _key: str) -> None:
         self.sim_ns, self.clock_seen = max(self.sim_ns, clock.stamp_ns), True
         if self.execution is not None and self._active():
             self._run(self.execution, self.execution.on_clock(clock.stamp_ns))
+
+    def _sim_time_seen(self, execution: Execution, stamp_ns: int) -> None:
+        # A delta or skill event is stamped with the robot's sim time as its clock tick of
+        # the same step is: whichever of them arrives first, the step's time is known, so a
+        # deadline set next never depends on how two messages of one step raced.
+        if self.clock_seen and stamp_ns > 0:
+            self._run(execution, execution.on_clock(stamp_ns))
 
     def on_robot_token(self, key: str, alive: bool) -> None:
         if alive == self.robot_up:

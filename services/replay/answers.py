@@ -6,7 +6,9 @@ publishes a skill's start as it accepts the call, its end as it accepts a cancel
 "The same request" is the same key path and the same request once decoded as the topic's
 type (so a field added since the recording, at its default, still matches), `stamp_ns`
 aside; identical requests are answered in recorded order. A request never asked in the recording means the
-replay diverged: it is answered INVALID, saying so, and counted.
+replay diverged: it is answered INVALID, saying so, and counted; unless its asker's process
+ended in the recording before the request got through (killed right after deciding it):
+then `gate` holds that answer until the replayed process ends too, and it is forgiven.
 """
 
 from __future__ import annotations
@@ -69,6 +71,30 @@ class RecordedAnswers:
         self._lock = threading.Lock()
         self.diverged: list[str] = []  # requests with no recorded reply left
         self.published: collections.Counter[str] = collections.Counter()  # by topic path
+        self._unmatched: collections.Counter[bytes] = collections.Counter()  # by request
+
+    def unmatched(self, payload: bytes) -> bool:
+        """Whether the request `payload` was just answered as never asked in the recording
+        (each such answer is told once)."""
+        with self._lock:
+            if self._unmatched[payload] <= 0:
+                return False
+            self._unmatched[payload] -= 1
+            return True
+
+    def forgive(self, path: str, payload: bytes) -> None:
+        """The asker of `payload` died with it: it never reached the recorded server, so it
+        is no divergence."""
+        try:
+            request: object = msgspec.json.decode(payload)
+        except msgspec.DecodeError:
+            request = None
+        identity = request_identity(
+            path, request, payload if request is None else b"", self.request_types.get(path)
+        )
+        with self._lock:
+            if identity in self.diverged:
+                self.diverged.remove(identity)
 
     def add(self, path: str, exchange: Exchange, published: tuple[Published, ...] = ()) -> None:
         identity = request_identity(
@@ -90,6 +116,7 @@ class RecordedAnswers:
             reply = replies.popleft() if replies else None
             if reply is None:
                 self.diverged.append(identity)
+                self._unmatched[payload] += 1
         if reply is not None:
             for message in reply.published:
                 publish(message.key, message.payload)

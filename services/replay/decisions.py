@@ -134,7 +134,14 @@ def _replay(
     def bus(service: str, rebuilt: bool = False) -> MemoryBus:
         if rebuilt:
             buses.append(
-                GatedBus(network, gate, request_types, namespace=namespace, service=service)
+                GatedBus(
+                    network,
+                    gate,
+                    request_types,
+                    traffic.answers,
+                    namespace=namespace,
+                    service=service,
+                )
             )
         else:
             buses.append(MemoryBus(network, namespace=namespace, service=service))
@@ -175,14 +182,10 @@ def _replay(
                 case Mark.TOKEN if not item.alive and item.key in tokens:
                     tokens.pop(item.key).undeclare()
                 case Mark.STOP if item.service in running:
-                    stopped = running.pop(item.service)
-                    buses.remove(stopped)
-                    stopped.close()
+                    _stop(running.pop(item.service), buses, gate)
                 case Mark.RESTART:
                     if item.service in running:  # its end was not recorded: it ends here
-                        old = running.pop(item.service)
-                        buses.remove(old)
-                        old.close()
+                        _stop(running.pop(item.service), buses, gate)
                     running[item.service] = bus(item.service, rebuilt=True)
                     rebuild = by_name[item.service].rebuild
                     assert rebuild is not None  # only restartable services get RESTART
@@ -206,6 +209,14 @@ def _replay(
         unread=dict(traffic.unread),
         services=tuple(r.service for r in registrations),
     )
+
+
+def _stop(bus: MemoryBus, buses: list[MemoryBus], gate: ReplyGate) -> None:
+    """End a rebuilt service's process: no more inputs; requests it asked that never got
+    through in the recording die with it."""
+    buses.remove(bus)
+    gate.stopped(bus)
+    bus.close()
 
 
 def _stand_in(bus: MemoryBus, answered: dict[str, Topic[Any, Any]], traffic: Traffic) -> None:

@@ -27,7 +27,9 @@ from typing import Any
 import msgspec
 
 from schemas.catalogue import topic_for_key
-from services.replay.answers import request_identity
+from schemas.errors import ErrorCode, ErrorReply
+from services.replay.answers import RecordedAnswers, request_identity
+from services.runtime.codec import encode
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 
 
@@ -36,6 +38,8 @@ class _Held:
     asker: str
     on_dispatcher: bool
     released: bool = False
+    bus: object = None  # for an unmatched stand-in answer: the asking bus
+    dropped: bool = False  # ... which ended before the answer went
 
 
 class ReplyGate:
@@ -45,6 +49,8 @@ class ReplyGate:
         self._reached: collections.Counter[str] = collections.Counter()  # none was waiting
         self._waiting: dict[str, list[_Held]] = collections.defaultdict(list)
         self._opened = False
+        self._unmatched: list[_Held] = []  # stand-in answers held for their asker's end
+        self._stopped: list[object] = []  # buses of ended processes
         # Held requests per asking bus: on its dispatcher thread (its handler waits) or not
         # (a background request: the dispatcher goes on, but stays held). A request leaves
         # these counts the moment it is released, so `settled` never takes a released
@@ -64,9 +70,36 @@ class ReplyGate:
     def open_all(self) -> None:
         with self._changed:
             self._opened = True
-            for waiting in self._waiting.values():
+            for waiting in (*self._waiting.values(), self._unmatched):
                 while waiting:
                     self._release(waiting.pop(0))
+
+    def hold_unmatched(self, bus: object, asker: str, on_dispatcher: bool) -> bool:
+        """Hold a stand-in's "never asked in the recording" answer to `bus` until the feed
+        ends (True: it goes) or `bus` is stopped first (False: its process died with the
+        request, as the recorded one did)."""
+        with self._changed:
+            if self._opened:
+                return True
+            if any(b is bus for b in self._stopped):
+                return False
+            held = _Held(asker, on_dispatcher, bus=bus)
+            self._unmatched.append(held)
+            self._counts(held)[asker] += 1
+            while not held.released:
+                self._changed.wait()
+            return not held.dropped
+
+    def stopped(self, bus: object) -> int:
+        """`bus` was closed: drop the unmatched answers held for it; how many."""
+        with self._changed:
+            self._stopped.append(bus)
+            dropped = [h for h in self._unmatched if h.bus is bus]
+            for held in dropped:
+                self._unmatched.remove(held)
+                held.dropped = True
+                self._release(held)
+            return len(dropped)
 
     def wait(self, identity: str, asker: str, on_dispatcher: bool) -> None:
         """Return when the reply to `identity` may go to `asker`."""
@@ -96,19 +129,33 @@ class GatedBus(MemoryBus):
     through `gate`."""
 
     def __init__(
-        self, network: MemoryNetwork, gate: ReplyGate, gated: dict[str, Any], **kwargs: Any
+        self,
+        network: MemoryNetwork,
+        gate: ReplyGate,
+        gated: dict[str, Any],
+        answers: RecordedAnswers | None = None,
+        **kwargs: Any,
     ) -> None:
         super().__init__(network, **kwargs)
         self.gate = gate
         self.gated = gated  # path -> request type
+        self.answers = answers  # the stand-ins' recorded replies
+        self.forgiven = 0  # unmatched requests that died with this bus
 
     def request_raw(self, key: str, payload: bytes, timeout_s: float) -> tuple[bool, bytes] | None:
         answer = super().request_raw(key, payload, timeout_s)
         topic = topic_for_key(key)
         caller = threading.current_thread()
-        if answer is None or topic is None or topic.path not in self.gated:
+        if answer is None or topic is None or caller is threading.main_thread():
+            return answer  # (the main thread is the feeder itself, building a service)
+        if self.answers is not None and self.answers.unmatched(payload):
+            on_dispatcher = _on_dispatcher(self, caller)
+            if not self.gate.hold_unmatched(self, self.service, on_dispatcher):
+                self.answers.forgive(topic.path, payload)
+                gone = ErrorReply(code=ErrorCode.INVALID, detail="the asking process ended", key=key)
+                return False, encode(gone)  # not transient: nothing asks again
             return answer
-        if caller is threading.main_thread():  # the feeder itself, building a service
+        if topic.path not in self.gated:
             return answer
         identity = request_identity(topic.path, _json_or_none(payload), b"", self.gated[topic.path])
         self.gate.wait(identity, self.service, on_dispatcher=_on_dispatcher(self, caller))
