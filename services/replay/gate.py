@@ -152,7 +152,9 @@ class GatedBus(MemoryBus):
             on_dispatcher = _on_dispatcher(self, caller)
             if not self.gate.hold_unmatched(self, self.service, on_dispatcher):
                 self.answers.forgive(topic.path, payload)
-                gone = ErrorReply(code=ErrorCode.INVALID, detail="the asking process ended", key=key)
+                gone = ErrorReply(
+                    code=ErrorCode.INVALID, detail="the asking process ended", key=key
+                )
                 return False, encode(gone)  # not transient: nothing asks again
             return answer
         if topic.path not in self.gated:
