@@ -122,6 +122,10 @@ class Execution:
     skill_count: int = 0  # steps dispatched so far (by earlier executor processes too)
     budgets: SkillBudgets = field(default_factory=SkillBudgets)
     now_ns: int | None = None  # the latest sim time on `sim/clock`; None: none seen yet
+    # The robot's stamp of the delta or skill event being handled (None for other inputs):
+    # a step dispatched on it takes its deadline from it, not from the latest tick, so the
+    # deadline does not depend on whether that step's clock tick raced ahead of it.
+    input_ns: int | None = None
     robot_up: bool = True  # its health token is there (assumed until seen to go away)
     phase: Phase = Phase.PLANNING
     plan: PlanReply | None = None
@@ -300,7 +304,8 @@ class Execution:
         self.number = self.skill_count
         self.skill_id = self._skill_name()
         self.skill_succeeded = False
-        self.deadline_ns = None if self.now_ns is None else self.now_ns + self._budget_ns()
+        base_ns = self.input_ns or self.now_ns
+        self.deadline_ns = None if base_ns is None else base_ns + self._budget_ns()
         started = StepStarted(
             plan_id=self.plan.plan_id,
             index=self.index,

@@ -223,17 +223,27 @@ class ExecutorService:
         self.sim_ns = max(self.sim_ns, delta.stamp_ns)
         if self.world.apply(delta) and self._active():
             assert self.execution is not None
-            self._sim_time_seen(self.execution, delta.stamp_ns)
-            self._run(
-                self.execution,
-                self.execution.on_world(self.world.state, self.world.revision, delta.expected),
-            )
+            execution = self.execution
+            self._sim_time_seen(execution, delta.stamp_ns)
+            execution.input_ns = delta.stamp_ns or None
+            try:
+                self._run(
+                    execution,
+                    execution.on_world(self.world.state, self.world.revision, delta.expected),
+                )
+            finally:
+                execution.input_ns = None
 
     def on_skill_event(self, event: SkillEvent, _key: str) -> None:
         self.sim_ns = max(self.sim_ns, event.stamp_ns)
         if self.execution is not None and self._active():
-            self._sim_time_seen(self.execution, event.stamp_ns)
-            self._run(self.execution, self.execution.on_skill_event(event))
+            execution = self.execution
+            self._sim_time_seen(execution, event.stamp_ns)
+            execution.input_ns = event.stamp_ns or None
+            try:
+                self._run(execution, execution.on_skill_event(event))
+            finally:
+                execution.input_ns = None
 
     def on_clock(self, clock: Clock, _key: str) -> None:
         self.sim_ns, self.clock_seen = max(self.sim_ns, clock.stamp_ns), True
