@@ -15,11 +15,15 @@ class ObjectObservation(Message, frozen=True, kw_only=True):
 
 
 class ObjectObservations(Message, frozen=True, kw_only=True):
-    """Everything one frame showed; an object absent here was not seen in that frame."""
+    """Everything one frame showed; an object absent here was not seen in that frame.
+    `in_view` names the bases (furniture) whose whole surface lies inside the frame: an
+    object believed on one of them and absent here was not seen where it should be
+    visible (unless something in front hid it)."""
 
     camera: str
     step: int
     objects: tuple[ObjectObservation, ...] = ()
+    in_view: tuple[str, ...] = ()
 
 
 PERCEPTION_OBJECTS: Topic[ObjectObservations, None] = Topic(
