@@ -10,14 +10,21 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
-from services.bench import bus_bench, faults_bench, goals_bench, sim_bench, steps_bench
+from services.bench import (
+    bus_bench,
+    faults_bench,
+    goals_bench,
+    perception_bench,
+    sim_bench,
+    steps_bench,
+)
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
 
 Number = TypeVar("Number", int, float)
 
 NAME = "bench"
-HELP = "Run a benchmark: goal menus, menu steps, the simulation, the bus, the fault campaign."
+HELP = "Run a benchmark: goal menus, menu steps, the simulation, perception, the bus, the fault campaign."
 
 GOALS_DESCRIPTION = """\
 Goal-menu timings per world size, against Fast Downward's grounding.
@@ -159,6 +166,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sim.add_argument("--rate", choices=["max"], default="max", help="only max for now")
     sim.add_argument("--json", action="store_true", help="print the figures as JSON")
     sim.set_defaults(_bench=lambda args: sim_bench.run(args.camera, progress=_progress))
+
+    perception = sub.add_parser(
+        "perception",
+        help="camera perception against the ground truth over the fetch run: error, time",
+        description=perception_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    perception.add_argument("--json", action="store_true", help="print the figures as JSON")
+    perception.set_defaults(_bench=lambda args: perception_bench.run(progress=_progress))
 
     bus = sub.add_parser(
         "bus",

@@ -10,11 +10,12 @@ from pathlib import Path
 from services.kb.journal import Journal
 from services.kb.knowledge import KnowledgeBase
 from services.kb.regions import load_region_map
-from services.kb.service import KbService, resume_run
+from services.kb.service import DEFAULT_UNSEEN_AFTER_S, UNKNOWN_BASE, KbService, resume_run
 from services.kb.simtime import DEFAULT_MAX_LEAD_NS, NS_PER_S
 from services.pddl import PddlError, load_domain, load_problem
 from services.runtime.config import ConfigError
 from services.runtime.lifecycle import ServiceContext, run_service
+from services.world.scene import load_scene, region_map_of
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -25,11 +26,27 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     parser.add_argument("--domain", type=Path, required=True, help="domain.pddl")
     parser.add_argument("--problem", type=Path, required=True, help="the initial problem")
-    parser.add_argument(
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
         "--regions",
         type=Path,
         help="region map (TOML) turning observed "
-        "poses into placement facts; without it, observations are ignored",
+        "poses into placement facts; without it (or --scene), observations are ignored",
+    )
+    where.add_argument(
+        "--scene",
+        type=Path,
+        help="the scene file (TOML): the region map is generated from its furniture "
+        "regions (the simulation builds the same regions from it)",
+    )
+    parser.add_argument(
+        "--unseen-after-s",
+        type=_non_negative_float,
+        default=DEFAULT_UNSEEN_AFTER_S,
+        metavar="S",
+        help="an object a camera should see where the kb places it, but that no frame "
+        f"has shown for S seconds of sim time, is moved to {UNKNOWN_BASE!r} "
+        "(default: %(default)g)",
     )
     parser.add_argument(
         "--run-dir",
@@ -71,7 +88,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         domain = load_domain(args.domain)
         problem = load_problem(args.problem, domain)
-        region_map = load_region_map(args.regions) if args.regions else None
+        region_map = (
+            load_region_map(args.regions)
+            if args.regions
+            else region_map_of(load_scene(args.scene))
+            if args.scene
+            else None
+        )
     except (PddlError, ConfigError) as error:
         print(f"kb: error: {error}", file=sys.stderr)
         return 2
@@ -92,6 +115,7 @@ def main(argv: list[str] | None = None) -> int:
             run_id=os.environ.get("REFPLAN_RUN_ID", ""),
             stamp_ns=stamp_ns,
             max_lead_ns=round(args.max_stamp_lead_s * NS_PER_S),
+            unseen_after_ns=round(args.unseen_after_s * NS_PER_S),
         )
         service.start()
         ctx.ready()

@@ -35,12 +35,17 @@ from services.kb.errors import FutureStamp, JournalWriteError, KbError, StaleUpd
 from services.kb.journal import Journal, RunningSkillRecord
 from services.kb.knowledge import KnowledgeBase, Proposal, RunningSkill
 from services.kb.regions import PlacementTracker, RegionMap
+from services.kb.sightings import Sightings
 from services.kb.simtime import DEFAULT_MAX_LEAD_NS, SimTime
 from services.pddl import Fact, State
 from services.runtime.bus import Bus, ServiceError
 from services.world.facts import from_wire, to_wire
 
 log = logging.getLogger("refplan.kb")
+
+UNKNOWN_BASE = "nowhere"  # the household domain's constant for a thing lost to the robot
+ROBOT_PLACE = "at"  # the object fluent of the base a robot stands at
+DEFAULT_UNSEEN_AFTER_S = 3.0
 
 
 class KbService:
@@ -54,6 +59,8 @@ class KbService:
         run_id: str = "",
         stamp_ns: int = 0,
         max_lead_ns: int = DEFAULT_MAX_LEAD_NS,
+        unseen_after_ns: int = round(DEFAULT_UNSEEN_AFTER_S * 1e9),
+        unknown_base: str = UNKNOWN_BASE,
     ) -> None:
         self.bus = bus
         self.kb = kb
@@ -61,6 +68,8 @@ class KbService:
         self.run_id = run_id
         self.time = SimTime(stamp_ns=stamp_ns, max_lead_ns=max_lead_ns)
         self.tracker = PlacementTracker(region_map) if region_map else None
+        self.sightings = Sightings(unseen_after_ns)
+        self.unknown_base = unknown_base
         if self.tracker is not None:
             self._seed_tracker()
 
@@ -138,6 +147,8 @@ class KbService:
             self.journal.save_running(_running_record(self.kb.running))
 
     def on_observations(self, frame: ObjectObservations, _key: str) -> None:
+        """Placements from what a frame showed, and losses from what it should have
+        shown (services/kb/regions.py, services/kb/sightings.py)."""
         assert self.tracker is not None
         try:
             stamp_ns = self.time.check(frame.stamp_ns, f"observations of camera {frame.camera!r}")
@@ -145,27 +156,79 @@ class KbService:
             log.warning("ignoring observations: %s", error)
             return
         self.time.follow(stamp_ns)
-        fluent = self.tracker.region_map.fluent
+        region_map = self.tracker.region_map
+        fluent = region_map.fluent
+        shown: set[str] = set()
         for observation in frame.objects:
-            if observation.object not in self.kb.problem.all_objects():
+            obj = observation.object
+            if obj not in self.kb.problem.all_objects():
                 log.warning(
                     "observation of unknown object %r (marker %d) ignored",
-                    observation.object,
+                    obj,
                     observation.marker_id,
                 )
                 continue
-            held = self.kb.state.value(fluent, (observation.object,))
-            if held is not None and self.tracker.region_map.region_of(held) is None:
+            shown.add(obj)
+            place = self.kb.state.value(fluent, (obj,))
+            point = observation.pose.position
+            placed = region_map.region_of(place) if place else None
+            inside = placed is not None and placed.contains(point, region_map.margin_m)
+            self.sightings.seen(obj, place if inside else None)
+            if not self._placeable(place):
                 continue  # carried or held: its place is the holder, not what the camera sees
-            base = self.tracker.observe(observation.object, observation.pose.position)
-            if base is not None and not self._apply(
-                [Fact(fluent, (observation.object, base))],
-                [],
-                DeltaCause.PERCEPTION,
-                "perception",
-            ):
+            expected = self.sightings.expectations.get(obj)
+            region = region_map.region_of(expected.base) if expected else None
+            if region is not None and region.contains(point, region_map.margin_m):
+                confirmed = self.sightings.confirm(obj, region_map.confirm_frames)
+                if confirmed is not None:
+                    log.info("perception confirms %s", confirmed.describe())
+            base = self.tracker.observe(obj, point)
+            if base is None:
+                continue
+            contradicted = self.sightings.contradicted(obj)
+            source = "perception" + (
+                f": contradicts {contradicted.describe()}" if contradicted else ""
+            )
+            if not self._apply([Fact(fluent, (obj, base))], [], DeltaCause.PERCEPTION, source):
                 # Not made: the tracker must confirm the move again, not believe it made.
-                self.tracker.believe(observation.object, held)
+                self.tracker.believe(obj, place)
+        self._missed(frame, shown, stamp_ns)
+
+    def _placeable(self, place: str | None) -> bool:
+        """Whether perception may place an object the kb has at `place`: on a region's
+        base, lost, or nowhere yet; never one held by a robot, a human or a vase."""
+        assert self.tracker is not None
+        return (
+            place is None
+            or place == self.unknown_base
+            or self.tracker.region_map.region_of(place) is not None
+        )
+
+    def _missed(self, frame: ObjectObservations, shown: set[str], stamp_ns: int) -> None:
+        assert self.tracker is not None
+        fluent = self.tracker.region_map.fluent
+        in_view = set(frame.in_view)
+        running = self.kb.running
+        guarded = {f.args[-1] for f in self.kb.state.facts_of(ROBOT_PLACE)} | {
+            f.args[-1] for f in (running.adds if running else ()) if f.predicate == ROBOT_PLACE
+        }
+        involved = (
+            {a for f in (*running.adds, *running.deletes) for a in f.args} if running else set()
+        )
+        for fact in sorted(self.kb.state.facts_of(fluent)):
+            obj, base = fact.args[0], fact.args[-1]
+            if obj in shown or base not in in_view or base in guarded or obj in involved:
+                continue
+            if not self.sightings.missed(obj, base, stamp_ns):
+                continue
+            since_s = (stamp_ns - self.sightings.missed_since[obj]) / 1e9
+            contradicted = self.sightings.contradicted(obj)
+            source = (
+                f"perception: {obj} not seen on {base} for {since_s:g} s of sim time "
+                f"(camera {frame.camera!r} sees all of {base})"
+                + (f"; contradicts {contradicted.describe()}" if contradicted else "")
+            )
+            self._apply([Fact(fluent, (obj, self.unknown_base))], [], DeltaCause.PERCEPTION, source)
 
     # -- outputs -------------------------------------------------------------------------
     def _apply(
@@ -211,9 +274,23 @@ class KbService:
             self.journal.snapshot(state)
         if self.tracker is not None:
             self._seed_tracker(change.added)
+            self._expect(change.added, cause, change.skill_id)
         self.bus.publish(KB_DELTA, delta)
         self.bus.publish(KB_STATE, state)
         return delta
+
+    def _expect(self, added: frozenset[Fact], cause: DeltaCause, skill_id: str) -> None:
+        """A new placement resets its misses; a skill's becomes an expectation."""
+        assert self.tracker is not None
+        region_map = self.tracker.region_map
+        for fact in added:
+            if fact.predicate != region_map.fluent:
+                continue
+            obj, base = fact.args[0], fact.args[-1]
+            self.sightings.forget(obj)
+            self.sightings.expectations.pop(obj, None)
+            if cause is DeltaCause.SKILL and region_map.region_of(base) is not None:
+                self.sightings.expect(obj, base, skill_id)
 
     def _seed_tracker(self, facts: frozenset[Fact] | None = None) -> None:
         """Tell the tracker where the kb now places objects (all, or those in `facts`)."""

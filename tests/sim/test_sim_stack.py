@@ -92,9 +92,9 @@ class Run:
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Run]:
     tmp_path = tmp_path_factory.mktemp("sim-stack")
-    up = Up(tmp_path, sim_stack(tmp_path, cameras="pantry"), services=6)
+    up = Up(tmp_path, sim_stack(tmp_path, cameras="pantry"), services=7)
     try:
-        wait_for(up.all_ready, 120, "the six services ready")
+        wait_for(up.all_ready, 120, "the seven services ready")
         events: list[SkillEvent] = []
         clock = [0]
         with client_bus(f"tcp/127.0.0.1:{up.port}") as bus:
