@@ -3,10 +3,12 @@
 Why `CORNER_REFINE_APRILTAG`, on the image upscaled twice: corner accuracy, and with it
 range accuracy. The scene's tags are small in the image (a 6 cm tag at 1.8-2.4 m is
 15-20 px wide), where a corner error of a fraction of a pixel is centimetres of range.
-Measured on SAPIEN renders of the fetch-cup scene (36 random placements of the cup on the
-two shelves and the table, both cameras, 30 views showing the tag; the error is of the
-object's position against the
-ground truth, with the resting prior of services/perception/resting.py):
+Measured on SAPIEN renders of the fetch-cup scene during development (a one-off script,
+not a project command: 36 random placements of the cup on the two shelves and the table,
+both cameras, ~30 views showing the tag; the error is of the object's position against
+the ground truth, with the resting prior of services/perception/resting.py; the tests
+in tests/perception keep the essentials: < 5 mm at six placements, and default corners
+putting the marker's range > 3x further off than refined ones):
 - no refinement (OpenCV's default): 28 found, p50 79 mm, p95 226 mm (its corners sit
   on the pixel grid of the thresholded contour: the range comes out ~15 cm long);
 - `CORNER_REFINE_APRILTAG` on the native image: p50 0.7 mm, p95 1.1 mm, but only 12 of
