@@ -14,8 +14,8 @@ putting the marker's range > 3x further off than refined ones):
 - `CORNER_REFINE_APRILTAG` on the native image: p50 0.7 mm, p95 1.1 mm, but only 12 of
   the tags found - the AprilTag quad detector OpenCV runs for this method misses quads
   under ~20 px;
-- the same on the image upscaled 2x (bilinear): all found (31 of 31 views in a second
-  draw), p50 0.5 mm, p95 1.4 mm, ~17 ms per 640x480 frame (4.7 ms native); 3x costs
+- the same on the image upscaled 2x (bilinear): all 30 found (and 32 detections in a
+  second draw of 36), p50 0.5 mm, p95 1.4 mm, ~17 ms per 640x480 frame (4.7 ms native); 3x costs
   34 ms and gains nothing.
 So no other AprilTag library is needed: OpenCV's method is the AprilTag library's own
 edge fit. Corners are mapped back to the native image's pixel coordinates.
