@@ -95,9 +95,11 @@ def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol 
 
 
 def parameters(
-    node: Node, vocabulary: Vocabulary, where: str, *, variables: bool = True
+    node: Node, vocabulary: Vocabulary, where: str, *, variables: bool = True, distinct: bool = True
 ) -> tuple[Parameter, ...]:
-    """A parenthesised typed list of variables; types must be declared, names unique."""
+    """A parenthesised typed list of variables; types must be declared, and names unique
+    if ``distinct`` (those of actions, quantifiers and axioms bind; a predicate's or a
+    function's declaration may repeat a name)."""
     entries = typed_list(expect_list(node, "a parameter list").items, "a parameter")
     seen: set[str] = set()
     result = []
@@ -106,7 +108,7 @@ def parameters(
             raise PddlSyntaxError(
                 f"expected a variable such as '?x', found {name.text!r}", name.location
             )
-        if name.text in seen:
+        if distinct and name.text in seen:
             raise PddlSemanticError(f"duplicate parameter {name.text!r} {where}", name.location)
         seen.add(name.text)
         type_name = type_symbol.text if type_symbol else ROOT_TYPE

@@ -1,7 +1,8 @@
 """Parsing PDDL domain and problem files into the typed model.
 
 Supported: ``:strips``, ``:typing`` (a type may be used before its declaration, may have
-several parents, and a parent that is never declared itself is a child of ``object``),
+several parents, and a parent that is never declared itself is a child of ``object``;
+``object`` may be listed among the types),
 ``:negative-preconditions``, ``:disjunctive-preconditions``, ``:equality``, quantified
 conditions, ``:conditional-effects`` and ``:object-fluents`` (``assign`` effects, ``=``
 tests, ``(= (f a) v)`` in ``:init``), and ``:constants``. Everything else raises
@@ -64,7 +65,19 @@ SUPPORTED_REQUIREMENTS = frozenset(
     }
 )
 _DOMAIN_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions")
-_UNSUPPORTED_SECTIONS = frozenset({":durative-action", ":derived", ":process", ":event"})
+_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal")
+_UNSUPPORTED_SECTIONS = frozenset(
+    {
+        ":durative-action",
+        ":derived",
+        ":process",
+        ":event",
+        ":constraints",
+        ":metric",
+        ":length",
+    }
+)
+"""Sections of PDDL 1.2-3.1 (and PDDL+) that are valid but not handled: refused by name."""
 
 _Declaration = TypeVar("_Declaration", Predicate, Function)
 _ValueType = TypeVar("_ValueType", Symbol | None, None)
@@ -211,6 +224,8 @@ def _types(section: SList | None) -> dict[str, TypeDef]:
         return {}
     for child, parent in typed_list(section.items[1:], "a type name"):
         if child.text == ROOT_TYPE:
+            if parent is None or parent.text == ROOT_TYPE:
+                continue  # "(:types robot object)" only repeats the root type
             raise PddlSemanticError("type 'object' cannot have a parent", child.location)
         entry = parents.setdefault(child.text, [])
         parent_name = parent.text if parent else ROOT_TYPE
@@ -229,7 +244,9 @@ def _predicate(node: SList, vocabulary: Vocabulary, where: str) -> Predicate:
     name = expect_symbol(node.items[0], "a predicate name") if node.items else None
     if name is None:
         raise PddlSyntaxError("empty predicate declaration '()'", node.location)
-    return Predicate(name.text, parameters(SList(node.items[1:], node.location), vocabulary, where))
+    # A declaration's parameter names only count places: "(in ?obj ?obj)" is valid.
+    params = parameters(SList(node.items[1:], node.location), vocabulary, where, distinct=False)
+    return Predicate(name.text, params)
 
 
 def _declarations(
@@ -340,9 +357,7 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
     ``:requirements`` in a problem is checked but not kept (the domain's count).
     """
     name, sections = _definition(text, filename, "problem")
-    single, _ = _single_sections(
-        sections, (":domain", ":requirements", ":objects", ":init", ":goal")
-    )
+    single, _ = _single_sections(sections, _PROBLEM_SECTIONS)
     _requirements(single.get(":requirements"))
     domain_section = single.get(":domain")
     if domain_section is None:

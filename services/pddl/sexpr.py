@@ -1,7 +1,8 @@
 """Reading text into located s-expressions, the first stage of parsing.
 
 PDDL is case-insensitive, so every symbol is folded to lower case here; comments run from
-``;`` to the end of the line. Each node remembers where it starts, so later stages can
+``;`` to the end of the line; a ``?`` starts a new token (``(at?x)`` is ``at ?x``, as
+Fast Downward reads it). Each node remembers where it starts, so later stages can
 report ``file:line:column`` for any token.
 """
 
@@ -13,7 +14,8 @@ from dataclasses import dataclass
 
 from services.pddl.errors import Location, PddlSyntaxError
 
-_TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|[^\s();]+")
+# A '?' starts a new token, as in Fast Downward's lexer: "(aircraft?a)" is "aircraft ?a".
+_TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|\?[^\s();?]*|[^\s();?]+")
 
 
 @dataclass(frozen=True, slots=True)
