@@ -12,7 +12,9 @@ Model (``services.pddl.model``; immutable, compared by value)
     ``ancestors(t)`` (reflexive, includes ``object``), ``is_subtype(t, parent)``,
     ``is_function(name)``. ``TypeDef(name, parents)``, ``Predicate(name, params)``,
     ``Function(name, params, value_type)``, ``Action(name, params, precondition,
-    effects)``, ``Parameter(name, type)``.
+    effects)``, ``Parameter(name, type)``. A type may be a union, spelled
+    ``(either a b)`` (``either_type(members)``, ``type_members(t)``): a variable of it
+    ranges over both types' objects, an object declared so is of both types.
     ``Problem(name, domain, objects, init, goal)`` with ``all_objects()`` (objects and
     constants, name -> type), ``objects_of_type(t)`` (subtypes included), ``type_of(o)``,
     ``with_init(state)``, ``with_goal(goal)``.

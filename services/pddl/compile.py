@@ -3,7 +3,7 @@
 Fast Downward reads neither object fluents nor a type with several parents, so:
 
 * every type except ``object`` becomes a unary predicate that holds for each object of
-  the type or a subtype; objects are written untyped, and each action parameter or
+  the type or a subtype (an ``either`` type: of any member type); objects are written untyped, and each action parameter or
   quantified variable is guarded by its type predicate (``exists`` conjoins the guard,
   ``forall`` implies from it, a ``forall`` effect conditions on it);
 * an object fluent ``f`` of arity n becomes a predicate ``f`` of arity n+1 (value last);
@@ -47,6 +47,7 @@ from services.pddl.model import (
     Predicate,
     Problem,
     When,
+    type_members,
 )
 from services.pddl.vocabulary import Vocabulary, check_condition
 from services.pddl.writer import write_condition
@@ -111,10 +112,10 @@ def compile_task(
     )
     check_condition(goal, Vocabulary(augmented, problem.all_objects()), {}, "in the goal")
     names = _Names(augmented)
+    compiled_goal = _condition(goal, names)
+    domain_text = _domain_text(augmented, names)
     return CompiledTask(
-        domain,
-        _domain_text(augmented, names),
-        _problem_text(problem, goal, extra_facts, names),
+        domain, domain_text, _problem_text(problem, compiled_goal, extra_facts, names)
     )
 
 
@@ -133,25 +134,32 @@ def _helper_predicates(
 
 
 class _Names:
-    """The type predicates' names, chosen not to clash with any domain name."""
+    """The type predicates' names, chosen not to clash with any domain name: one per
+    declared type, and one per ``either`` type as the compilation meets it (so the
+    domain's predicates are listed after its actions and the goal are compiled)."""
 
     def __init__(self, domain: Domain) -> None:
         self.domain = domain
-        taken = set(domain.predicates) | set(domain.functions)
+        self._taken = set(domain.predicates) | set(domain.functions)
         self.type_predicate: dict[str, str] = {}
         for type_name in domain.types:
-            if type_name == ROOT_TYPE:
-                continue
-            name = f"type-{type_name}"
-            while name in taken:
-                name += "-"
-            taken.add(name)
-            self.type_predicate[type_name] = name
+            if type_name != ROOT_TYPE:
+                self._allocate(type_name)
+
+    def _allocate(self, type_name: str) -> str:
+        members = type_members(type_name)
+        name = f"type-{members[0]}" if len(members) == 1 else f"type-either-{'-'.join(members)}"
+        while name in self._taken:
+            name += "-"
+        self._taken.add(name)
+        self.type_predicate[type_name] = name
+        return name
 
     def guard(self, param: Parameter) -> Condition | None:
         if param.type == ROOT_TYPE:
             return None
-        return Atom(self.type_predicate[param.type], (param.name,))
+        name = self.type_predicate.get(param.type) or self._allocate(param.type)
+        return Atom(name, (param.name,))
 
     def guards(self, params: Iterable[Parameter]) -> tuple[Condition, ...]:
         return tuple(g for p in params if (g := self.guard(p)) is not None)
@@ -232,22 +240,11 @@ def _write_flat(effect: _FlatEffect) -> str:
 
 
 def _domain_text(domain: Domain, names: _Names) -> str:
-    predicates = [f"({name} ?x)" for name in names.type_predicate.values()]
-    predicates += [
-        f"({' '.join((p.name, *(x.name for x in p.params)))})" for p in domain.predicates.values()
-    ]
-    predicates += [
-        f"({' '.join((f.name, *(x.name for x in f.params), '?value'))})"
-        for f in domain.functions.values()
-    ]
-    sections = [f"(define (domain {domain.name})", "(:requirements :adl :equality)"]
-    if domain.constants:
-        sections.append(_block(":constants", list(domain.constants)))
-    sections.append(_block(":predicates", predicates))
+    actions = []
     for action in domain.actions.values():
         precondition = And((*names.guards(action.params), _condition(action.precondition, names)))
         effects = [_write_flat(e) for e in _flatten(action.effects, names)]
-        sections.append(
+        actions.append(
             f"\n{_INDENT * 2}".join(
                 (
                     f"(:action {action.name}",
@@ -257,22 +254,43 @@ def _domain_text(domain: Domain, names: _Names) -> str:
                 )
             )
         )
+    predicates = [f"({name} ?x)" for name in names.type_predicate.values()]
+    predicates += [
+        f"({' '.join((p.name, *(f'?x{i}' for i in range(p.arity))))})"
+        for p in domain.predicates.values()
+    ]
+    predicates += [
+        f"({' '.join((f.name, *(f'?x{i}' for i in range(f.arity)), '?value'))})"
+        for f in domain.functions.values()
+    ]
+    sections = [f"(define (domain {domain.name})", "(:requirements :adl :equality)"]
+    if domain.constants:
+        sections.append(_block(":constants", list(domain.constants)))
+    sections.append(_block(":predicates", predicates))
+    sections += actions
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 
 def _problem_text(problem: Problem, goal: Condition, extra: tuple[Fact, ...], names: _Names) -> str:
+    """``goal`` is compiled already."""
     domain = problem.domain
     type_facts = [
         f"({names.type_predicate[t]} {obj})"
         for obj, obj_type in problem.all_objects().items()
         for t in sorted(domain.ancestors(obj_type) - {ROOT_TYPE})
     ]
+    type_facts += [
+        f"({predicate} {obj})"
+        for type_name, predicate in names.type_predicate.items()
+        if len(type_members(type_name)) > 1
+        for obj in sorted(problem.objects_of_type(type_name))
+    ]
     facts = type_facts + sorted({str(f) for f in (*problem.init, *extra)})
     sections = [f"(define (problem {problem.name})", f"(:domain {domain.name})"]
     if problem.objects:
         sections.append(_block(":objects", list(problem.objects)))
     sections.append(_block(":init", facts))
-    sections.append(f"(:goal {write_condition(_condition(goal, names))})")
+    sections.append(f"(:goal {write_condition(goal)})")
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 

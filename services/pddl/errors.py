@@ -42,8 +42,8 @@ class PddlSemanticError(PddlError):
 
 
 class UnsupportedFeatureError(PddlError):
-    """Valid PDDL that this library deliberately does not handle (numeric fluents,
-    durative actions, ``either`` types)."""
+    """Valid PDDL that this library deliberately does not handle (numeric conditions and
+    effects other than action costs, durative actions, PDDL+ processes)."""
 
 
 class PlannerSetupError(PddlError):

@@ -35,6 +35,7 @@ from services.pddl.model import (
     Parameter,
     Term,
     When,
+    either_type,
 )
 from services.pddl.sexpr import Node, SList, Symbol
 from services.pddl.vocabulary import Vocabulary
@@ -63,8 +64,12 @@ def expect_arity(node: SList, count: int, what: str) -> None:
         raise PddlSyntaxError(f"'{node.head()}' takes {count} {what}, found {found}", node.location)
 
 
-def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol | None]]:
-    """Read ``a b - t c`` as ``[(a, t), (b, t), (c, None)]``; None means untyped."""
+def typed_list(
+    items: tuple[Node, ...], what: str, *, either: bool = True
+) -> list[tuple[Symbol, Symbol | None]]:
+    """Read ``a b - t c`` as ``[(a, t), (b, t), (c, None)]``; None means untyped. A type
+    ``(either t u)`` comes back as a symbol spelled :func:`either_type` at the list's
+    location, unless ``either`` is False (the parents in ``:types``)."""
     result: list[tuple[Symbol, Symbol | None]] = []
     pending: list[Symbol] = []
     index = 0
@@ -78,11 +83,7 @@ def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol 
             raise PddlSyntaxError("'-' must be followed by a type", symbol.location)
         type_node = items[index + 1]
         if isinstance(type_node, SList):
-            if type_node.head() == "either":
-                raise UnsupportedFeatureError(
-                    "'either' types are not supported", type_node.location
-                )
-            raise PddlSyntaxError("expected a type name after '-'", type_node.location)
+            type_node = either_symbol(type_node, allowed=either)
         if not pending:
             raise PddlSyntaxError(
                 f"type {type_node.text!r} has nothing to apply to", symbol.location
@@ -92,6 +93,21 @@ def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol 
         index += 2
     result.extend((name, None) for name in pending)
     return result
+
+
+def either_symbol(node: SList, *, allowed: bool = True) -> Symbol:
+    """``(either t u ...)`` as one symbol naming the union type (see
+    :func:`~services.pddl.model.either_type`)."""
+    if node.head() != "either":
+        raise PddlSyntaxError("expected a type name or '(either TYPE...)' after '-'", node.location)
+    if not allowed:
+        raise UnsupportedFeatureError(
+            "'either' is not supported as the parent of a type", node.location
+        )
+    members = [expect_symbol(item, "a type name in 'either'") for item in node.items[1:]]
+    if not members:
+        raise PddlSyntaxError("'(either)' names no type", node.location)
+    return Symbol(either_type(m.text for m in members), node.location)
 
 
 def parameters(

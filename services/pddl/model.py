@@ -17,6 +17,13 @@ Types
     several parents; ``Domain.ancestors(t)`` is the reflexive-transitive closure, so it
     holds ``t`` itself and ``object``.
 
+    A union type ``(either a b)`` (of a parameter, a predicate's or function's argument,
+    a function's value, a constant or an object) is a type name too, spelled as written:
+    :func:`either_type` builds the canonical spelling (members sorted, no repeats) and
+    :func:`type_members` takes it apart. A variable of that type ranges over the objects
+    of ``a`` and those of ``b``; an *object* declared ``(either a b)`` is an object of
+    both types (it has the ancestors of each).
+
 Object fluents in states
     A :class:`State` is a set of ground :class:`Fact`. The value of an object fluent is a
     fact too, with the value appended as the last argument: ``(position cup1) = shelf1``
@@ -41,6 +48,29 @@ Term = str
 def is_variable(term: Term) -> bool:
     """True for a variable (``?x``), False for an object name."""
     return term.startswith("?")
+
+
+_EITHER = "(either "
+
+
+def either_type(members: Iterable[str]) -> str:
+    """The type name of the union of ``members``: ``(either a b)`` with the members
+    sorted and repeats dropped; a single member is its own name, and a union with
+    ``object`` is ``object``."""
+    names = sorted(set(members))
+    if not names:
+        raise ValueError("an 'either' type needs at least one member")
+    if ROOT_TYPE in names:
+        return ROOT_TYPE
+    return names[0] if len(names) == 1 else f"{_EITHER}{' '.join(names)})"
+
+
+def type_members(type_name: str) -> tuple[str, ...]:
+    """The declared types a type name stands for: the members of an ``either`` type,
+    else the name itself."""
+    if type_name.startswith(_EITHER) and type_name.endswith(")"):
+        return tuple(type_name[len(_EITHER) : -1].split())
+    return (type_name,)
 
 
 _Value = TypeVar("_Value")
@@ -347,15 +377,21 @@ class Domain:
         object.__setattr__(self, "_ancestors", _frozen(_ancestor_closure(types)))
 
     def ancestors(self, type_name: str) -> frozenset[str]:
-        """The type itself, all its transitive parents, and ``object``."""
+        """The type itself, all its transitive parents, and ``object``; of an ``either``
+        type (the type of an object of every member type), the members' ancestors."""
         try:
             return self._ancestors[type_name]
         except KeyError:
+            members = type_members(type_name)
+            if len(members) > 1:
+                return frozenset().union(*(self.ancestors(m) for m in members))
             raise PddlSemanticError(f"unknown type {type_name!r}") from None
 
     def is_subtype(self, type_name: str, parent: str) -> bool:
-        """True if ``type_name`` is ``parent`` or descends from it (reflexive)."""
-        return parent in self.ancestors(type_name)
+        """True if ``type_name`` is ``parent`` or descends from it (reflexive); for an
+        ``either`` parent, from one of its members."""
+        ancestors = self.ancestors(type_name)
+        return any(member in ancestors for member in type_members(parent))
 
     def is_function(self, name: str) -> bool:
         return name in self.functions
@@ -374,8 +410,10 @@ class Problem:
     goal: Condition | None
     _all_objects: Mapping[str, str] = field(init=False, repr=False, compare=False)
     _by_type: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
+    _by_union: dict[str, frozenset[str]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "_by_union", {})
         object.__setattr__(self, "objects", _frozen(self.objects))
         everything = {**self.domain.constants, **self.objects}
         object.__setattr__(self, "_all_objects", _frozen(everything))
@@ -392,11 +430,19 @@ class Problem:
         return self._all_objects
 
     def objects_of_type(self, type_name: str) -> frozenset[str]:
-        """Objects (constants included) whose type is ``type_name`` or any subtype of it."""
+        """Objects (constants included) whose type is ``type_name`` or any subtype of it;
+        for an ``either`` type, of any of its members."""
         try:
             return self._by_type[type_name]
         except KeyError:
-            raise PddlSemanticError(f"unknown type {type_name!r}") from None
+            members = type_members(type_name)
+            if len(members) == 1:
+                raise PddlSemanticError(f"unknown type {type_name!r}") from None
+        union = self._by_union.get(type_name)
+        if union is None:
+            union = frozenset().union(*(self.objects_of_type(m) for m in members))
+            self._by_union[type_name] = union
+        return union
 
     def type_of(self, obj: str) -> str:
         try:

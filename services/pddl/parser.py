@@ -24,6 +24,7 @@ from services.pddl.formulas import (
     atom,
     condition,
     effects,
+    either_symbol,
     equality,
     expect_arity,
     expect_list,
@@ -222,7 +223,7 @@ def _types(section: SList | None) -> dict[str, TypeDef]:
     parents: dict[str, list[str]] = {}
     if section is None:
         return {}
-    for child, parent in typed_list(section.items[1:], "a type name"):
+    for child, parent in typed_list(section.items[1:], "a type name", either=False):
         if child.text == ROOT_TYPE:
             if parent is None or parent.text == ROOT_TYPE:
                 continue  # "(:types robot object)" only repeats the root type
@@ -295,9 +296,7 @@ def _function_entries(section: SList | None) -> list[tuple[SList, Symbol | None]
                 )
             value_type = items[index + 1]
             if isinstance(value_type, SList):
-                raise UnsupportedFeatureError(
-                    "'either' types are not supported", value_type.location
-                )
+                value_type = either_symbol(value_type)
             entries.extend((p, value_type) for p in pending)
             pending = []
             index += 2

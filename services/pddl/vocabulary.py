@@ -26,6 +26,7 @@ from services.pddl.model import (
     Parameter,
     Term,
     is_variable,
+    type_members,
 )
 
 _SHOWN_NAMES = 8
@@ -56,9 +57,11 @@ class Vocabulary:
         self.objects = objects
 
     def check_type(self, type_name: str, where: str, location: Location | None = None) -> None:
-        if type_name not in self.domain.types:
-            message = f"unknown type {type_name!r} {where} {known(self.domain.types)}"
-            raise PddlSemanticError(message, location)
+        """Every member of an ``either`` type, or the type itself, must be declared."""
+        for member in type_members(type_name):
+            if member not in self.domain.types:
+                message = f"unknown type {member!r} {where} {known(self.domain.types)}"
+                raise PddlSemanticError(message, location)
 
     def check_atom(
         self,

@@ -40,7 +40,7 @@ def test_golden_message(path, domains):
     [
         ("unclosed", PddlSyntaxError),
         ("unknown-predicate", PddlSemanticError),
-        ("either", UnsupportedFeatureError),
+        ("either-parent", UnsupportedFeatureError),
     ],
 )
 def test_error_kinds(name, kind, domains):

@@ -5,38 +5,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from services.pddl import (
-    TRUE,
-    Fact,
-    compile_task,
-    load_problem,
-    parse_problem,
-    relaxed_reachability,
-)
-from services.pddl.relaxation import changed_names
+from services.pddl import Fact, load_problem, parse_problem, relaxed_reachability
 from tests.pddl.conftest import CORPUS, DATA
-from tests.pddl.translator import explore
+from tests.pddl.translator import check_against_translator
 from tests.pddl.worlds import household_problem
-
-
-def _check_against_translator(problem):
-    domain = problem.domain
-    reach = relaxed_reachability(problem)
-    theirs, instances = explore(compile_task(domain, problem, goal=TRUE))
-    changing = changed_names(domain)
-    ours = {f for f in reach.facts() if f.predicate in changing}
-    assert ours == {f for f in theirs if f.predicate in changing}
-    for name, action in domain.actions.items():
-        expected = instances.get(name, set())
-        free = [None] * len(action.params)
-        assert reach.instance_count(name, free) == len(expected), name
-        for index in range(len(action.params)):
-            assert reach.candidates(name, index, free) == {a[index] for a in expected}, name
 
 
 @pytest.mark.parametrize("name", sorted(CORPUS))
 def test_same_atoms_and_instances_as_fast_downward(domains, name):
-    _check_against_translator(load_problem(DATA / CORPUS[name], domains[name]))
+    check_against_translator(load_problem(DATA / CORPUS[name], domains[name]))
 
 
 @settings(
@@ -44,7 +21,7 @@ def test_same_atoms_and_instances_as_fast_downward(domains, name):
 )
 @given(objects=st.integers(min_value=3, max_value=14), seed=st.integers(0, 10_000))
 def test_random_households_match_fast_downward(domains, objects, seed):
-    _check_against_translator(parse_problem(household_problem(objects, seed), domains["household"]))
+    check_against_translator(parse_problem(household_problem(objects, seed), domains["household"]))
 
 
 def test_static_negative_precondition_prunes(domains):

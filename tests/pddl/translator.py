@@ -11,7 +11,25 @@ from pathlib import Path
 
 from fast_downward.translate import instantiate, normalize, options, pddl_parser
 
-from services.pddl import CompiledTask, Fact
+from services.pddl import TRUE, CompiledTask, Fact, Problem, compile_task, relaxed_reachability
+from services.pddl.relaxation import changed_names
+
+
+def check_against_translator(problem: Problem) -> None:
+    """Our relaxed reachability has Fast Downward's atoms (of the names some effect
+    changes) and, per action, its relaxed-applicable instances and candidates."""
+    domain = problem.domain
+    reach = relaxed_reachability(problem)
+    theirs, instances = explore(compile_task(domain, problem, goal=TRUE))
+    changing = changed_names(domain)
+    ours = {f for f in reach.facts() if f.predicate in changing}
+    assert ours == {f for f in theirs if f.predicate in changing}
+    for name, action in domain.actions.items():
+        expected = instances.get(name, set())
+        free = [None] * len(action.params)
+        assert reach.instance_count(name, free) == len(expected), name
+        for index in range(len(action.params)):
+            assert reach.candidates(name, index, free) == {a[index] for a in expected}, name
 
 
 def explore(task: CompiledTask) -> tuple[set[Fact], dict[str, set[tuple[str, ...]]]]:

@@ -1,3 +1,0 @@
-; expect: either.pddl:3:24: 'either' types are not supported
-(define (domain d)
-  (:predicates (p ?x - (either a b))))

@@ -1,0 +1,8 @@
+(define (problem ferry-one-crate)
+  (:domain ferries)
+  (:objects c1 - car t1 - truck p1 p2 - port i1 - island k1 k2 - crate)
+  (:init (at c1 p1) (at t1 p1) (at ferry p2)
+         (road p1 p2) (road p2 p1)
+         (route p2 i1) (route i1 p2)
+         (= (spot k1) p1) (= (spot k2) i1))
+  (:goal (and (= (spot k1) i1) (surveyed i1))))
