@@ -8,14 +8,18 @@ Reading
     with ``file:line:column:`` and quotes the offending name.
 
 Model (``services.pddl.model``; immutable, compared by value)
-    ``Domain(name, requirements, types, constants, predicates, functions, actions)`` with
-    ``ancestors(t)`` (reflexive, includes ``object``), ``is_subtype(t, parent)``,
-    ``is_function(name)``. ``TypeDef(name, parents)``, ``Predicate(name, params)``,
-    ``Function(name, params, value_type)``, ``Action(name, params, precondition,
-    effects)``, ``Parameter(name, type)``. A type may be a union, spelled
+    ``Domain(name, requirements, types, constants, predicates, functions, actions,
+    numeric_functions={})`` with ``ancestors(t)`` (reflexive, includes ``object``),
+    ``is_subtype(t, parent)``, ``is_function(name)``, ``has_costs()``. ``TypeDef(name, parents)``, ``Predicate(name, params)``,
+    ``Function(name, params, value_type)`` (value type ``number`` for a numeric one),
+    ``Action(name, params, precondition, effects, cost=None)`` (``cost``: the amount of
+    its ``(increase (total-cost) ...)``, an int or a static numeric ``FluentTerm``),
+    ``Parameter(name, type)``. A type may be a union, spelled
     ``(either a b)`` (``either_type(members)``, ``type_members(t)``): a variable of it
     ranges over both types' objects, an object declared so is of both types.
-    ``Problem(name, domain, objects, init, goal)`` with ``all_objects()`` (objects and
+    ``Problem(name, domain, objects, init, goal, numbers={}, metric=None)`` (``numbers``:
+    numeric fluents' values, ``Fact -> int``; ``metric``: ``(total-cost)`` to minimise,
+    else every action costs 1) with ``all_objects()`` (objects and
     constants, name -> type), ``objects_of_type(t)`` (subtypes included), ``type_of(o)``,
     ``with_init(state)``, ``with_goal(goal)``.
 
@@ -50,7 +54,8 @@ Relaxed reachability (``services.pddl.reachability``)
 
 Ground semantics (``services.pddl.semantics``)
     ``holds(condition, state, problem, binding={})``, ``is_applicable(action, args, state,
-    problem)``, ``effects(...) -> (adds, deletes)``, ``successor(...) -> State``.
+    problem)``, ``effects(...) -> (adds, deletes)``, ``successor(...) -> State``,
+    ``action_cost(action, args, problem)``, ``plan_cost(problem, steps)``.
     ``parse_condition(text, problem)`` (``services.pddl.parser``) reads a goal on its own.
 
 Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
@@ -59,7 +64,7 @@ Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
     ``run_fast_downward(task, search=DEFAULT_SEARCH, time_limit_s=60.0,
     memory_limit_mb=4096) -> PlanResult`` (``outcome: PlanOutcome``, the wire's
     ``schemas.plans.PlanOutcome``; ``steps: tuple[PlanStep(action, args), ...]``,
-    ``cost``, ``exit_code``, ``output_tail``, ``reason``); ``FastDownward().run(...)``
+    ``cost`` as Fast Downward reports it, ``exit_code``, ``output_tail``, ``reason``); ``FastDownward().run(...)``
     the same with ``stop()`` for a service that must end its searches when it stops.
 """
 

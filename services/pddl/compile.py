@@ -11,7 +11,10 @@ Fast Downward reads neither object fluents nor a type with several parents, so:
   ``(forall (?old) (when (f x ?old) (not (f x ?old))))`` and adds ``(f x v)`` (when the
   old value is ``v``, the add wins, as in every PDDL planner);
 * nested conditional effects are flattened into one ``when`` with the conjoined
-  condition.
+  condition;
+* action costs are kept: numeric functions, ``(increase (total-cost) ...)`` effects,
+  numeric values in ``:init`` and the problem's ``:metric``, so that Fast Downward
+  optimises them (without a metric, it counts every action as 1).
 
 Action names and parameter order are unchanged, so a plan of the compiled task is a plan
 of the original; :meth:`CompiledTask.decode` checks each step against the domain.
@@ -20,11 +23,12 @@ of the original; :meth:`CompiledTask.decode` checks each step against the domain
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import assert_never
 
 from services.pddl.errors import PddlSemanticError
 from services.pddl.model import (
+    NUMBER,
     ROOT_TYPE,
     Add,
     And,
@@ -50,7 +54,7 @@ from services.pddl.model import (
     type_members,
 )
 from services.pddl.vocabulary import Vocabulary, check_condition
-from services.pddl.writer import write_condition
+from services.pddl.writer import write_condition, write_cost, write_term
 
 _INDENT = "  "
 _OLD_VALUE = "?old"
@@ -101,15 +105,7 @@ def compile_task(
         raise PddlSemanticError(f"problem {problem.name!r} has no goal and none was given")
     extra_facts = tuple(extra_facts)
     helpers = _helper_predicates(domain, extra_facts, extra_predicates)
-    augmented = Domain(
-        domain.name,
-        domain.requirements,
-        domain.types,
-        domain.constants,
-        {**domain.predicates, **helpers},
-        domain.functions,
-        domain.actions,
-    )
+    augmented = replace(domain, predicates={**domain.predicates, **helpers})
     check_condition(goal, Vocabulary(augmented, problem.all_objects()), {}, "in the goal")
     names = _Names(augmented)
     compiled_goal = _condition(goal, names)
@@ -141,6 +137,7 @@ class _Names:
     def __init__(self, domain: Domain) -> None:
         self.domain = domain
         self._taken = set(domain.predicates) | set(domain.functions)
+        self._taken |= set(domain.numeric_functions)
         self.type_predicate: dict[str, str] = {}
         for type_name in domain.types:
             if type_name != ROOT_TYPE:
@@ -244,6 +241,8 @@ def _domain_text(domain: Domain, names: _Names) -> str:
     for action in domain.actions.values():
         precondition = And((*names.guards(action.params), _condition(action.precondition, names)))
         effects = [_write_flat(e) for e in _flatten(action.effects, names)]
+        if action.cost is not None:
+            effects.append(write_cost(action.cost))
         actions.append(
             f"\n{_INDENT * 2}".join(
                 (
@@ -263,10 +262,17 @@ def _domain_text(domain: Domain, names: _Names) -> str:
         f"({' '.join((f.name, *(f'?x{i}' for i in range(f.arity)), '?value'))})"
         for f in domain.functions.values()
     ]
-    sections = [f"(define (domain {domain.name})", "(:requirements :adl :equality)"]
+    requirements = ":adl :equality" + (" :action-costs" if domain.numeric_functions else "")
+    sections = [f"(define (domain {domain.name})", f"(:requirements {requirements})"]
     if domain.constants:
         sections.append(_block(":constants", list(domain.constants)))
     sections.append(_block(":predicates", predicates))
+    if domain.numeric_functions:
+        numeric = [
+            f"({' '.join((f.name, *(f'?x{i}' for i in range(f.arity))))}) - {NUMBER}"
+            for f in domain.numeric_functions.values()
+        ]
+        sections.append(_block(":functions", numeric))
     sections += actions
     return f"\n{_INDENT}".join(sections) + ")\n"
 
@@ -286,11 +292,14 @@ def _problem_text(problem: Problem, goal: Condition, extra: tuple[Fact, ...], na
         for obj in sorted(problem.objects_of_type(type_name))
     ]
     facts = type_facts + sorted({str(f) for f in (*problem.init, *extra)})
+    facts += [f"(= {f} {value})" for f, value in sorted(problem.numbers.items())]
     sections = [f"(define (problem {problem.name})", f"(:domain {domain.name})"]
     if problem.objects:
         sections.append(_block(":objects", list(problem.objects)))
     sections.append(_block(":init", facts))
     sections.append(f"(:goal {write_condition(goal)})")
+    if problem.metric is not None:
+        sections.append(f"(:metric minimize {write_term(problem.metric)})")
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 

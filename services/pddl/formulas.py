@@ -17,11 +17,13 @@ from services.pddl.errors import (
 )
 from services.pddl.model import (
     ROOT_TYPE,
+    TOTAL_COST,
     Add,
     And,
     Assign,
     Atom,
     Condition,
+    Cost,
     Delete,
     Effect,
     Equals,
@@ -40,7 +42,9 @@ from services.pddl.model import (
 from services.pddl.sexpr import Node, SList, Symbol
 from services.pddl.vocabulary import Vocabulary
 
-_NUMERIC_EFFECTS = frozenset({"increase", "decrease", "scale-up", "scale-down"})
+_NUMERIC_EFFECTS = frozenset({"decrease", "scale-up", "scale-down"})
+_ARITHMETIC = frozenset({"+", "-", "*", "/"})
+NUMERIC_COMPARISONS = frozenset({"<", "<=", ">", ">="})
 
 
 # --- structural helpers -----------------------------------------------------------------
@@ -174,14 +178,40 @@ def atom(node: Node, vocabulary: Vocabulary, variables: Mapping[str, str], where
 
 
 def fluent_term(
-    node: SList, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+    node: SList,
+    vocabulary: Vocabulary,
+    variables: Mapping[str, str],
+    where: str,
+    *,
+    numeric: bool = False,
 ) -> FluentTerm:
+    """``(f a ...)`` of an object-valued function, or with ``numeric`` of a numeric one."""
     if not node.items:
         raise PddlSyntaxError("empty function term '()'", node.location)
     head = expect_symbol(node.items[0], "a function name")
     args, locations = _arguments(node, where)
-    vocabulary.check_fluent(head.text, args, variables, where, locations)
+    vocabulary.check_fluent(head.text, args, variables, where, locations, numeric=numeric)
     return FluentTerm(head.text, args)
+
+
+def number(symbol: Symbol, where: str) -> int:
+    """A non-negative integer such as ``5`` or ``5.0`` (Fast Downward's costs are
+    integers; a fraction or a negative number is refused)."""
+    try:
+        value = float(symbol.text)
+    except ValueError:
+        message = f"expected a number, found {symbol.text!r} {where}"
+        raise PddlSyntaxError(message, symbol.location) from None
+    if not value.is_integer():
+        raise UnsupportedFeatureError(
+            f"fractional number {symbol.text!r} is not supported {where} (costs are integers)",
+            symbol.location,
+        )
+    if value < 0:
+        raise PddlSemanticError(
+            f"negative number {symbol.text!r} {where} (costs are non-negative)", symbol.location
+        )
+    return int(value)
 
 
 def equality(
@@ -239,6 +269,10 @@ def condition(
             return Exists(params, body) if head == "exists" else Forall(params, body)
         case "=":
             return equality(node, vocabulary, variables, where)
+        case name if name in NUMERIC_COMPARISONS:
+            raise UnsupportedFeatureError(
+                f"numeric comparison {name!r} is not supported {where}", node.location
+            )
         case None:
             raise PddlSyntaxError("expected a condition", node.location)
         case _:
@@ -246,6 +280,53 @@ def condition(
 
 
 # --- effects ----------------------------------------------------------------------------
+
+
+def action_effects(
+    node: Node, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+) -> tuple[tuple[Effect, ...], Cost | None]:
+    """An action's effect: its conjuncts, and the amount of its one top-level
+    ``(increase (total-cost) AMOUNT)`` (None if it has none)."""
+    node = expect_list(node, "an effect")
+    parts = node.items[1:] if node.head() == "and" else (node,)
+    result: list[Effect] = []
+    cost: Cost | None = None
+    for part in parts:
+        if isinstance(part, SList) and part.head() == "increase":
+            if cost is not None:
+                raise PddlSemanticError(f"a second cost effect {where}", part.location)
+            cost = cost_effect(part, vocabulary, variables, where)
+        else:
+            result.extend(effects(part, vocabulary, variables, where))
+    return tuple(result), cost
+
+
+def cost_effect(
+    node: SList, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+) -> Cost:
+    """``(increase (total-cost) AMOUNT)``: AMOUNT a non-negative integer or a numeric
+    fluent term (static: nothing but ``total-cost`` ever changes)."""
+    expect_arity(node, 2, "arguments")
+    target, amount = node.items[1:]
+    if not (isinstance(target, SList) and target.head() == TOTAL_COST and len(target.items) == 1):
+        raise UnsupportedFeatureError(
+            f"numeric effects are only supported as '(increase (total-cost) ...)' {where}",
+            target.location,
+        )
+    fluent_term(target, vocabulary, variables, where, numeric=True)
+    if isinstance(amount, Symbol):
+        return number(amount, where)
+    if amount.head() in _ARITHMETIC:
+        raise UnsupportedFeatureError(
+            f"arithmetic ({amount.head()!r}) in an action cost is not supported {where}",
+            amount.location,
+        )
+    term = fluent_term(amount, vocabulary, variables, where, numeric=True)
+    if term.function == TOTAL_COST:
+        raise UnsupportedFeatureError(
+            f"an action cost cannot depend on 'total-cost' {where}", amount.location
+        )
+    return term
 
 
 def effects(
@@ -280,9 +361,14 @@ def effects(
             return (
                 ForallEffect(params, effects(rest[1], vocabulary, bind(variables, params), where)),
             )
+        case "increase":
+            raise UnsupportedFeatureError(
+                f"a cost effect is only supported at the top level of an action's effect {where}",
+                node.location,
+            )
         case name if name in _NUMERIC_EFFECTS:
             raise UnsupportedFeatureError(
-                f"numeric effect {name!r} is not supported", node.location
+                f"numeric effect {name!r} is not supported {where}", node.location
             )
         case None:
             raise PddlSyntaxError("expected an effect", node.location)

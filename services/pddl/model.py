@@ -34,7 +34,7 @@ Object fluents in states
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import NamedTuple, TypeVar
 
@@ -109,9 +109,17 @@ class Predicate:
         return len(self.params)
 
 
+NUMBER = "number"
+"""The value type of a numeric function (``:action-costs``: ``(road-length ?a ?b) - number``)."""
+
+TOTAL_COST = "total-cost"
+"""The one numeric fluent an effect may change (``(increase (total-cost) ...)``)."""
+
+
 @dataclass(frozen=True, slots=True)
 class Function:
-    """An object-valued function: ``(position ?t - transportable) - base``."""
+    """An object-valued function, ``(position ?t - transportable) - base``, or, in
+    ``Domain.numeric_functions``, a numeric one with value type :data:`NUMBER`."""
 
     name: str
     params: tuple[Parameter, ...]
@@ -226,14 +234,22 @@ class ForallEffect:
 Effect = Add | Delete | Assign | When | ForallEffect
 
 
+Cost = int | FluentTerm
+"""What an action adds to ``total-cost``: a non-negative integer or a static numeric
+fluent such as ``(road-length ?from ?to)``, whose values the problem gives."""
+
+
 @dataclass(frozen=True, slots=True)
 class Action:
-    """An action schema. ``effects`` is the top-level conjunction, in source order."""
+    """An action schema. ``effects`` is the top-level conjunction, in source order;
+    ``cost`` is the amount of its ``(increase (total-cost) ...)`` effect, None if it
+    has none (then it costs 0 under a total-cost metric)."""
 
     name: str
     params: tuple[Parameter, ...]
     precondition: Condition
     effects: tuple[Effect, ...]
+    cost: Cost | None = None
 
 
 # --- facts and states -------------------------------------------------------------------
@@ -357,6 +373,8 @@ class Domain:
     """A planning domain. Mappings are keyed by name and read-only.
 
     ``types`` always holds ``object``; every other type has at least one parent.
+    ``functions`` are the object-valued functions, ``numeric_functions`` the numeric
+    ones (``total-cost`` and the static fluents that action costs read).
     """
 
     name: str
@@ -366,12 +384,13 @@ class Domain:
     predicates: Mapping[str, Predicate]
     functions: Mapping[str, Function]
     actions: Mapping[str, Action]
+    numeric_functions: Mapping[str, Function] = field(default_factory=dict)
     _ancestors: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         types = dict(self.types)
         types.setdefault(ROOT_TYPE, TypeDef(ROOT_TYPE, ()))
-        for attribute in ("constants", "predicates", "functions", "actions"):
+        for attribute in ("constants", "predicates", "functions", "actions", "numeric_functions"):
             object.__setattr__(self, attribute, _frozen(getattr(self, attribute)))
         object.__setattr__(self, "types", _frozen(types))
         object.__setattr__(self, "_ancestors", _frozen(_ancestor_closure(types)))
@@ -396,18 +415,28 @@ class Domain:
     def is_function(self, name: str) -> bool:
         return name in self.functions
 
+    def has_costs(self) -> bool:
+        """Whether some action has a cost effect."""
+        return any(action.cost is not None for action in self.actions.values())
+
 
 @dataclass(frozen=True, slots=True)
 class Problem:
     """A planning problem over ``domain``. ``objects`` maps the problem's own objects to
     their types; domain constants are not repeated there (see :meth:`all_objects`).
-    ``goal`` is None for a problem file without ``:goal`` (a world description)."""
+    ``goal`` is None for a problem file without ``:goal`` (a world description).
+    ``numbers`` holds the initial values of numeric fluents (``(= (road-length a b) 5)``
+    is ``Fact("road-length", ("a", "b")) -> 5``); they never change, but ``total-cost``.
+    ``metric`` is the fluent to minimise (only ``(total-cost)``), None without
+    ``:metric``: then every action costs 1, as in Fast Downward."""
 
     name: str
     domain: Domain
     objects: Mapping[str, str]
     init: State
     goal: Condition | None
+    numbers: Mapping[Fact, int] = field(default_factory=dict)
+    metric: FluentTerm | None = None
     _all_objects: Mapping[str, str] = field(init=False, repr=False, compare=False)
     _by_type: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
     _by_union: dict[str, frozenset[str]] = field(init=False, repr=False, compare=False)
@@ -415,6 +444,7 @@ class Problem:
     def __post_init__(self) -> None:
         object.__setattr__(self, "_by_union", {})
         object.__setattr__(self, "objects", _frozen(self.objects))
+        object.__setattr__(self, "numbers", MappingProxyType(dict(self.numbers)))
         everything = {**self.domain.constants, **self.objects}
         object.__setattr__(self, "_all_objects", _frozen(everything))
         by_type: dict[str, set[str]] = {name: set() for name in self.domain.types}
@@ -452,7 +482,7 @@ class Problem:
 
     def with_init(self, init: State) -> Problem:
         """The same problem from another initial state (e.g. the latest world model)."""
-        return Problem(self.name, self.domain, self.objects, init, self.goal)
+        return replace(self, init=init)
 
     def with_goal(self, goal: Condition | None) -> Problem:
-        return Problem(self.name, self.domain, self.objects, self.init, goal)
+        return replace(self, goal=goal)

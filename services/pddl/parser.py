@@ -5,7 +5,10 @@ several parents, and a parent that is never declared itself is a child of ``obje
 ``object`` may be listed among the types),
 ``:negative-preconditions``, ``:disjunctive-preconditions``, ``:equality``, quantified
 conditions, ``:conditional-effects`` and ``:object-fluents`` (``assign`` effects, ``=``
-tests, ``(= (f a) v)`` in ``:init``), and ``:constants``. Everything else raises
+tests, ``(= (f a) v)`` in ``:init``), ``:constants``, ``either`` types and
+``:action-costs`` (numeric functions, a top-level ``(increase (total-cost) N)`` or
+``(increase (total-cost) (f ?x))`` effect, numeric values in ``:init``,
+``(:metric minimize (total-cost))``). Everything else raises
 :class:`UnsupportedFeatureError`. Every error names ``file:line:column``.
 """
 
@@ -21,23 +24,29 @@ from services.pddl.errors import (
     UnsupportedFeatureError,
 )
 from services.pddl.formulas import (
+    action_effects,
     atom,
     condition,
-    effects,
     either_symbol,
     equality,
     expect_arity,
     expect_list,
     expect_symbol,
+    fluent_term,
+    number,
     parameters,
     typed_list,
 )
 from services.pddl.model import (
+    NUMBER,
     ROOT_TYPE,
+    TOTAL_COST,
     TRUE,
     Action,
     Condition,
+    Cost,
     Domain,
+    Effect,
     Equals,
     Fact,
     FluentTerm,
@@ -62,11 +71,12 @@ SUPPORTED_REQUIREMENTS = frozenset(
         ":quantified-preconditions",
         ":conditional-effects",
         ":object-fluents",
+        ":action-costs",
         ":adl",
     }
 )
 _DOMAIN_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions")
-_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal")
+_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
 _UNSUPPORTED_SECTIONS = frozenset(
     {
         ":durative-action",
@@ -74,11 +84,12 @@ _UNSUPPORTED_SECTIONS = frozenset(
         ":process",
         ":event",
         ":constraints",
-        ":metric",
         ":length",
     }
 )
 """Sections of PDDL 1.2-3.1 (and PDDL+) that are valid but not handled: refused by name."""
+
+_DIRECTIONS = frozenset({"minimize", "maximize"})
 
 _Declaration = TypeVar("_Declaration", Predicate, Function)
 _ValueType = TypeVar("_ValueType", Symbol | None, None)
@@ -198,15 +209,19 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
     predicates = _declarations(
         _predicate_entries(single.get(":predicates")), vocabulary, _declared_predicate, "predicate"
     )
-    functions = _declarations(
+    every_function = _declarations(
         _function_entries(single.get(":functions")), vocabulary, _function, "function"
     )
-    for clash in predicates.keys() & functions.keys():
+    functions = {n: f for n, f in every_function.items() if f.value_type != NUMBER}
+    numeric = {n: f for n, f in every_function.items() if f.value_type == NUMBER}
+    for clash in predicates.keys() & every_function.keys():
         raise PddlSemanticError(
             f"{clash!r} is declared both as a predicate and as a function",
             single[":functions"].location,
         )
-    signature = Domain(name.text, requirements, types, constants, predicates, functions, {})
+    signature = Domain(
+        name.text, requirements, types, constants, predicates, functions, {}, numeric
+    )
     vocabulary = Vocabulary(signature, constants)
     actions: dict[str, Action] = {}
     for node in action_nodes:
@@ -214,7 +229,9 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
         if action.name in actions:
             raise PddlSemanticError(f"duplicate action {action.name!r}", node.items[1].location)
         actions[action.name] = action
-    return Domain(name.text, requirements, types, constants, predicates, functions, actions)
+    return Domain(
+        name.text, requirements, types, constants, predicates, functions, actions, numeric
+    )
 
 
 def _types(section: SList | None) -> dict[str, TypeDef]:
@@ -310,12 +327,11 @@ def _function_entries(section: SList | None) -> list[tuple[SList, Symbol | None]
 def _function(
     node: SList, value_type: Symbol | None, vocabulary: Vocabulary, where: str
 ) -> Function:
+    """An object-valued function, or a numeric one (``- number``, or no type at all, as
+    in PDDL 3.1)."""
     predicate = _predicate(node, vocabulary, where)
-    if value_type is None or value_type.text == "number":
-        raise UnsupportedFeatureError(
-            f"numeric function {predicate.name!r} is not supported (declare '- TYPE')",
-            (value_type or node).location,
-        )
+    if value_type is None or value_type.text == NUMBER:
+        return Function(predicate.name, predicate.params, NUMBER)
     vocabulary.check_type(value_type.text, where, value_type.location)
     return Function(predicate.name, predicate.params, value_type.text)
 
@@ -341,10 +357,11 @@ def _action(node: SList, vocabulary: Vocabulary) -> Action:
     precondition = TRUE
     if ":precondition" in fields:
         precondition = condition(fields[":precondition"], vocabulary, scope, where)
-    action_effects = (
-        effects(fields[":effect"], vocabulary, scope, where) if ":effect" in fields else ()
-    )
-    return Action(name.text, params, precondition, action_effects)
+    changes: tuple[Effect, ...] = ()
+    cost: Cost | None = None
+    if ":effect" in fields:
+        changes, cost = action_effects(fields[":effect"], vocabulary, scope, where)
+    return Action(name.text, params, precondition, changes, cost)
 
 
 # --- problem ----------------------------------------------------------------------------
@@ -371,23 +388,60 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
         single.get(":objects"), Vocabulary(domain, {}), "in :objects", dict(domain.constants)
     )
     vocabulary = Vocabulary(domain, {**domain.constants, **objects})
-    init = _init(single.get(":init"), vocabulary)
+    init, numbers = _init(single.get(":init"), vocabulary)
     goal = None
     if ":goal" in single:
         expect_arity(single[":goal"], 1, "argument")
         goal = condition(single[":goal"].items[1], vocabulary, {}, "in the goal")
-    return Problem(name.text, domain, objects, init, goal)
+    metric = _metric(single[":metric"], vocabulary) if ":metric" in single else None
+    return Problem(name.text, domain, objects, init, goal, numbers, metric)
 
 
-def _init(section: SList | None, vocabulary: Vocabulary) -> State:
-    """Ground atoms and ``(= (f a...) v)``; a fluent may be given one value only."""
+def _metric(section: SList, vocabulary: Vocabulary) -> FluentTerm:
+    """``(:metric minimize (total-cost))``, the only metric Fast Downward optimises."""
+    items = section.items[1:]
+    if not items or not isinstance(items[0], Symbol) or items[0].text not in _DIRECTIONS:
+        raise PddlSyntaxError("expected '(:metric minimize EXPRESSION)'", section.location)
+    if len(items) != 2:
+        raise PddlSyntaxError("':metric' takes a direction and an expression", section.location)
+    expression = items[1]
+    if (
+        items[0].text != "minimize"
+        or not isinstance(expression, SList)
+        or expression.head() != TOTAL_COST
+        or len(expression.items) != 1
+    ):
+        raise UnsupportedFeatureError(
+            "only the metric '(:metric minimize (total-cost))' is supported", section.location
+        )
+    return fluent_term(expression, vocabulary, {}, "in :metric", numeric=True)
+
+
+def _init(section: SList | None, vocabulary: Vocabulary) -> tuple[State, dict[Fact, int]]:
+    """Ground atoms and ``(= (f a...) v)``, and the values of numeric fluents
+    ``(= (f a...) N)``; a fluent may be given one value only."""
     if section is None:
-        return State()
+        return State(), {}
     facts: list[Fact] = []
     values: dict[tuple[str, tuple[str, ...]], str] = {}
+    numbers: dict[Fact, int] = {}
     for node in section.items[1:]:
         node = expect_list(node, "an initial fact")
-        if node.head() == "=":
+        if _is_numeric_value(node, vocabulary):
+            fluent = fluent_term(
+                expect_list(node.items[1], "a function term"), vocabulary, {}, "in :init",
+                numeric=True,
+            )  # fmt: skip
+            numeric = Fact(fluent.function, fluent.args)
+            amount = number(expect_symbol(node.items[2], "a number"), "in :init")
+            if numbers.get(numeric, amount) != amount:
+                raise PddlSemanticError(
+                    f"fluent {numeric} is given two values in :init "
+                    f"({numbers[numeric]} and {amount})",
+                    node.location,
+                )
+            numbers[numeric] = amount
+        elif node.head() == "=":
             match equality(node, vocabulary, {}, "in :init"):
                 case Equals(FluentTerm() as fluent, str() as value):
                     pass
@@ -409,7 +463,14 @@ def _init(section: SList | None, vocabulary: Vocabulary) -> State:
         else:
             initial = atom(node, vocabulary, {}, "in :init")
             facts.append(Fact(initial.predicate, initial.args))
-    return State(facts)
+    return State(facts), numbers
+
+
+def _is_numeric_value(node: SList, vocabulary: Vocabulary) -> bool:
+    """Whether ``node`` is ``(= (f ...) N)`` for a numeric function ``f``."""
+    if node.head() != "=" or len(node.items) != 3 or not isinstance(node.items[1], SList):
+        return False
+    return node.items[1].head() in vocabulary.domain.numeric_functions
 
 
 # --- a condition on its own -------------------------------------------------------------

@@ -6,11 +6,15 @@ Rules (PDDL's):
 - Every condition of an effect (`when`) is evaluated in the state *before* the action;
   the successor deletes first and then adds, so a fact both deleted and added stays true.
 - `assign` removes the fluent's previous value and adds the new one.
+- An action's cost is the amount of its `(increase (total-cost) ...)` effect (0 if it has
+  none), a fluent amount read from the problem's numeric values; a plan's cost is the sum
+  under a `(:metric minimize (total-cost))`, and its number of steps without one (as Fast
+  Downward counts).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from itertools import product
 from typing import assert_never
 
@@ -149,6 +153,33 @@ def effects(
     for effect in action.effects:
         collect(effect, binding)
     return frozenset(adds), frozenset(deletes - adds)
+
+
+def action_cost(action: Action, args: Sequence[str], problem: Problem) -> int:
+    """What `action(args)` adds to total-cost; raises PddlSemanticError if its cost is
+    a fluent that the problem gives no value."""
+    cost = action.cost
+    if cost is None or isinstance(cost, int):
+        return cost or 0
+    binding = action_binding(action, args, problem)
+    fluent = Fact(cost.function, tuple(ground(a, binding) for a in cost.args))
+    value = problem.numbers.get(fluent)
+    if value is None:
+        raise PddlSemanticError(
+            f"the cost of ({action.name} {' '.join(args)}) is {fluent}, which has no value "
+            f"in the problem's :init"
+        )
+    return value
+
+
+def plan_cost(problem: Problem, steps: Iterable[tuple[str, Sequence[str]]]) -> int:
+    """The cost of a plan given as (action name, args) pairs: the sum of its actions'
+    costs under the problem's metric, else its number of steps."""
+    steps = list(steps)
+    if problem.metric is None:
+        return len(steps)
+    actions = problem.domain.actions
+    return sum(action_cost(actions[name], args, problem) for name, args in steps)
 
 
 def successor(action: Action, args: Sequence[str], state: State, problem: Problem) -> State:

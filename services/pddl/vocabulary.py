@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TypeAlias
 
-from services.pddl.errors import Location, PddlSemanticError
+from services.pddl.errors import Location, PddlSemanticError, UnsupportedFeatureError
 from services.pddl.model import (
     And,
     Atom,
@@ -92,11 +92,21 @@ class Vocabulary:
         variables: Mapping[str, str],
         where: str,
         locations: Sequence[Location | None] = (),
+        *,
+        numeric: bool = False,
     ) -> None:
+        """An object-valued function term, or with ``numeric`` a numeric one."""
         at = _locator(locations)
-        declaration = self.domain.functions.get(function)
+        table = self.domain.numeric_functions if numeric else self.domain.functions
+        declaration = table.get(function)
+        if declaration is None and not numeric and function in self.domain.numeric_functions:
+            message = f"numeric function {function!r} is only supported in action costs {where}"
+            raise UnsupportedFeatureError(message, at(0))
+        if declaration is None and numeric and function in self.domain.functions:
+            message = f"object-valued function {function!r} where a number is expected {where}"
+            raise PddlSemanticError(message, at(0))
         if declaration is None:
-            message = f"unknown function {function!r} {where} {known(self.domain.functions)}"
+            message = f"unknown function {function!r} {where} {known(table)}"
             raise PddlSemanticError(message, at(0))
         self._check_args(function, declaration.params, args, variables, where, at)
 

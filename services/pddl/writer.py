@@ -12,12 +12,14 @@ from collections.abc import Iterable
 
 from services.pddl.model import (
     ROOT_TYPE,
+    TOTAL_COST,
     Action,
     Add,
     And,
     Assign,
     Atom,
     Condition,
+    Cost,
     Delete,
     Domain,
     Effect,
@@ -100,10 +102,20 @@ def write_fact(fact: Fact, functions: Iterable[str] = ()) -> str:
     return str(fact)
 
 
+def write_cost(cost: Cost) -> str:
+    """The cost effect ``(increase (total-cost) AMOUNT)``."""
+    amount = str(cost) if isinstance(cost, int) else write_term(cost)
+    return f"(increase ({TOTAL_COST}) {amount})"
+
+
 def _action(action: Action) -> str:
     lines = [f"(:action {action.name}", f":parameters ({write_parameters(action.params)})"]
     lines.append(f":precondition {write_condition(action.precondition)}")
-    lines.append(f":effect {write_effects(action.effects)})")
+    if action.cost is None:
+        lines.append(f":effect {write_effects(action.effects)})")
+    else:
+        parts = (*map(write_effect, action.effects), write_cost(action.cost))
+        lines.append(f":effect (and {' '.join(parts)}))")
     return f"\n{_INDENT * 2}".join(lines)
 
 
@@ -127,11 +139,11 @@ def write_domain(domain: Domain) -> str:
             for p in domain.predicates.values()
         ]
         sections.append(_block(":predicates", predicates))
-    if domain.functions:
+    if domain.functions or domain.numeric_functions:
         functions = [
             f"({' '.join((f.name, write_parameters(f.params)))})".replace(" )", ")")
             + f" - {f.value_type}"
-            for f in domain.functions.values()
+            for f in (*domain.functions.values(), *domain.numeric_functions.values())
         ]
         sections.append(_block(":functions", functions))
     sections += [_action(a) for a in domain.actions.values()]
@@ -143,9 +155,13 @@ def write_problem(problem: Problem) -> str:
     sections = [f"(define (problem {problem.name})", f"(:domain {problem.domain.name})"]
     if problem.objects:
         sections.append(_block(":objects", [f"{o} - {t}" for o, t in problem.objects.items()]))
-    sections.append(_block(":init", [write_fact(f, functions) for f in sorted(problem.init)]))
+    init = [write_fact(f, functions) for f in sorted(problem.init)]
+    init += [f"(= {f} {value})" for f, value in sorted(problem.numbers.items())]
+    sections.append(_block(":init", init))
     if problem.goal is not None:
         sections.append(f"(:goal {write_condition(problem.goal)})")
+    if problem.metric is not None:
+        sections.append(f"(:metric minimize {write_term(problem.metric)})")
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 

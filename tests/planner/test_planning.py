@@ -144,3 +144,13 @@ def test_an_incomplete_search_is_not_reported_unsolvable() -> None:
     planned, _ = planner.plan(FETCH.init, unreachable)
     assert planned.outcome is PlanOutcome.SEARCH_INCOMPLETE
     assert "not proved unsolvable" in planned.reason
+
+
+def test_a_plan_reports_the_cost_fast_downward_minimised() -> None:
+    """With action costs and a total-cost metric the cheapest plan is the longer one."""
+    from tests.pddl.features import load
+
+    roads = load("roads")
+    planned, _ = Planner(roads).plan(roads.init, PddlGoal(pddl="(lies p1 d)"))
+    assert planned.outcome is PlanOutcome.SOLVED, planned.reason
+    assert planned.cost == 7 and len(planned.steps) == 5
