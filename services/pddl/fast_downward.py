@@ -21,7 +21,11 @@ Process rules:
 
 Default search: ``astar(hmax())``. A* with h^max finds cost-optimal plans on the small
 fetch-and-carry tasks this project plans for and, unlike LM-cut, accepts the axioms
-that Fast Downward derives from quantified goals and conditional effects.
+that Fast Downward derives from quantified goals and conditional effects (and the
+domain's own derived predicates). Both are admissible for general action costs: with a
+``(:metric minimize (total-cost))`` the plan minimises the summed costs, and ``cost``
+is the cost the search reports (``; cost = N`` in the plan file); without a metric
+every action costs 1.
 """
 
 from __future__ import annotations
