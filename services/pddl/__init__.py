@@ -9,8 +9,10 @@ Reading
 
 Model (``services.pddl.model``; immutable, compared by value)
     ``Domain(name, requirements, types, constants, predicates, functions, actions,
-    numeric_functions={})`` with ``ancestors(t)`` (reflexive, includes ``object``),
-    ``is_subtype(t, parent)``, ``is_function(name)``, ``has_costs()``. ``TypeDef(name, parents)``, ``Predicate(name, params)``,
+    numeric_functions={}, axioms=())`` (``Axiom(predicate, params, body)``: the derived
+    predicates, stratified by ``services.pddl.axioms.stratify``) with ``ancestors(t)`` (reflexive, includes ``object``),
+    ``is_subtype(t, parent)``, ``is_function(name)``, ``has_costs()``,
+    ``derived_predicates()``. ``TypeDef(name, parents)``, ``Predicate(name, params)``,
     ``Function(name, params, value_type)`` (value type ``number`` for a numeric one),
     ``Action(name, params, precondition, effects, cost=None)`` (``cost``: the amount of
     its ``(increase (total-cost) ...)``, an int or a static numeric ``FluentTerm``),
@@ -55,7 +57,8 @@ Relaxed reachability (``services.pddl.reachability``)
 Ground semantics (``services.pddl.semantics``)
     ``holds(condition, state, problem, binding={})``, ``is_applicable(action, args, state,
     problem)``, ``effects(...) -> (adds, deletes)``, ``successor(...) -> State``,
-    ``action_cost(action, args, problem)``, ``plan_cost(problem, steps)``.
+    ``action_cost(action, args, problem)``, ``plan_cost(problem, steps)``; derived atoms
+    hold by the axioms (``derived_state(state, problem)`` adds them).
     ``parse_condition(text, problem)`` (``services.pddl.parser``) reads a goal on its own.
 
 Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
@@ -91,6 +94,7 @@ from services.pddl.model import (
     And,
     Assign,
     Atom,
+    Axiom,
     Condition,
     Delete,
     Domain,
@@ -127,6 +131,7 @@ __all__ = [
     "And",
     "Assign",
     "Atom",
+    "Axiom",
     "CompiledTask",
     "Condition",
     "Delete",

@@ -14,7 +14,9 @@ Fast Downward reads neither object fluents nor a type with several parents, so:
   condition;
 * action costs are kept: numeric functions, ``(increase (total-cost) ...)`` effects,
   numeric values in ``:init`` and the problem's ``:metric``, so that Fast Downward
-  optimises them (without a metric, it counts every action as 1).
+  optimises them (without a metric, it counts every action as 1);
+* axioms are passed through (Fast Downward reads derived predicates), their parameters
+  guarded by type like an action's.
 
 Action names and parameter order are unchanged, so a plan of the compiled task is a plan
 of the original; :meth:`CompiledTask.decode` checks each step against the domain.
@@ -253,6 +255,11 @@ def _domain_text(domain: Domain, names: _Names) -> str:
                 )
             )
         )
+    axioms = []
+    for axiom in domain.axioms:
+        head = " ".join((axiom.predicate, *(p.name for p in axiom.params)))
+        body = And((*names.guards(axiom.params), _condition(axiom.body, names)))
+        axioms.append(f"(:derived ({head})\n{_INDENT * 2}{write_condition(body)})")
     predicates = [f"({name} ?x)" for name in names.type_predicate.values()]
     predicates += [
         f"({' '.join((p.name, *(f'?x{i}' for i in range(p.arity))))})"
@@ -263,6 +270,7 @@ def _domain_text(domain: Domain, names: _Names) -> str:
         for f in domain.functions.values()
     ]
     requirements = ":adl :equality" + (" :action-costs" if domain.numeric_functions else "")
+    requirements += " :derived-predicates" if domain.axioms else ""
     sections = [f"(define (domain {domain.name})", f"(:requirements {requirements})"]
     if domain.constants:
         sections.append(_block(":constants", list(domain.constants)))
@@ -273,6 +281,7 @@ def _domain_text(domain: Domain, names: _Names) -> str:
             for f in domain.numeric_functions.values()
         ]
         sections.append(_block(":functions", numeric))
+    sections += axioms
     sections += actions
     return f"\n{_INDENT}".join(sections) + ")\n"
 

@@ -252,6 +252,17 @@ class Action:
     cost: Cost | None = None
 
 
+@dataclass(frozen=True, slots=True)
+class Axiom:
+    """``(:derived (predicate ?x - t ...) body)``: the derived atom holds in a state
+    exactly when some axiom of its predicate has a true body (see
+    :mod:`services.pddl.axioms`); no action changes it and no problem lists it."""
+
+    predicate: str
+    params: tuple[Parameter, ...]
+    body: Condition
+
+
 # --- facts and states -------------------------------------------------------------------
 
 
@@ -374,7 +385,8 @@ class Domain:
 
     ``types`` always holds ``object``; every other type has at least one parent.
     ``functions`` are the object-valued functions, ``numeric_functions`` the numeric
-    ones (``total-cost`` and the static fluents that action costs read).
+    ones (``total-cost`` and the static fluents that action costs read). ``axioms``
+    define the derived predicates (declared in ``predicates`` like the others).
     """
 
     name: str
@@ -385,6 +397,7 @@ class Domain:
     functions: Mapping[str, Function]
     actions: Mapping[str, Action]
     numeric_functions: Mapping[str, Function] = field(default_factory=dict)
+    axioms: tuple[Axiom, ...] = ()
     _ancestors: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -414,6 +427,10 @@ class Domain:
 
     def is_function(self, name: str) -> bool:
         return name in self.functions
+
+    def derived_predicates(self) -> frozenset[str]:
+        """The predicates that axioms define."""
+        return frozenset(axiom.predicate for axiom in self.axioms)
 
     def has_costs(self) -> bool:
         """Whether some action has a cost effect."""

@@ -8,7 +8,9 @@ conditions, ``:conditional-effects`` and ``:object-fluents`` (``assign`` effects
 tests, ``(= (f a) v)`` in ``:init``), ``:constants``, ``either`` types and
 ``:action-costs`` (numeric functions, a top-level ``(increase (total-cost) N)`` or
 ``(increase (total-cost) (f ?x))`` effect, numeric values in ``:init``,
-``(:metric minimize (total-cost))``). Everything else raises
+``(:metric minimize (total-cost))``) and ``:derived-predicates`` (stratified axioms of
+declared predicates, which no action changes and no ``:init`` lists). Everything else
+raises
 :class:`UnsupportedFeatureError`. Every error names ``file:line:column``.
 """
 
@@ -18,6 +20,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TypeVar
 
+from services.pddl.axioms import changed_predicates, stratify
 from services.pddl.errors import (
     PddlSemanticError,
     PddlSyntaxError,
@@ -43,6 +46,7 @@ from services.pddl.model import (
     TOTAL_COST,
     TRUE,
     Action,
+    Axiom,
     Condition,
     Cost,
     Domain,
@@ -72,6 +76,7 @@ SUPPORTED_REQUIREMENTS = frozenset(
         ":conditional-effects",
         ":object-fluents",
         ":action-costs",
+        ":derived-predicates",
         ":adl",
     }
 )
@@ -80,7 +85,6 @@ _PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", "
 _UNSUPPORTED_SECTIONS = frozenset(
     {
         ":durative-action",
-        ":derived",
         ":process",
         ":event",
         ":constraints",
@@ -128,19 +132,19 @@ def _definition(text: str, filename: str, kind: str) -> tuple[Symbol, list[SList
 
 
 def _single_sections(
-    sections: list[SList], allowed: tuple[str, ...], repeatable: str | None = None
+    sections: list[SList], allowed: tuple[str, ...], repeatable: tuple[str, ...] = ()
 ) -> tuple[dict[str, SList], list[SList]]:
     """Split sections into the once-only ones (by keyword) and the repeatable ones."""
     single: dict[str, SList] = {}
     repeated: list[SList] = []
     for section in sections:
         keyword = section.head()
-        if keyword == repeatable:
+        if keyword in repeatable:
             repeated.append(section)
         elif keyword in _UNSUPPORTED_SECTIONS:
             raise UnsupportedFeatureError(f"section {keyword!r} is not supported", section.location)
         elif keyword not in allowed:
-            expected = ", ".join((*allowed, *([repeatable] if repeatable else [])))
+            expected = ", ".join((*allowed, *repeatable))
             raise PddlSyntaxError(
                 f"unknown section {keyword!r} (expected one of {expected})", section.location
             )
@@ -197,7 +201,8 @@ def _typed_objects(
 
 def parse_domain(text: str, filename: str = "<string>") -> Domain:
     name, sections = _definition(text, filename, "domain")
-    single, action_nodes = _single_sections(sections, _DOMAIN_SECTIONS, ":action")
+    single, repeated = _single_sections(sections, _DOMAIN_SECTIONS, (":action", ":derived"))
+    action_nodes = [node for node in repeated if node.head() == ":action"]
     requirements = _requirements(single.get(":requirements"))
     types = _types(single.get(":types"))
     try:
@@ -223,15 +228,53 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
         name.text, requirements, types, constants, predicates, functions, {}, numeric
     )
     vocabulary = Vocabulary(signature, constants)
+    axiom_nodes = [node for node in repeated if node.head() == ":derived"]
+    axioms = tuple(_axiom(node, vocabulary) for node in axiom_nodes)
+    if axiom_nodes:
+        try:
+            stratify(axioms)
+        except PddlSemanticError as error:
+            raise PddlSemanticError(error.message, axiom_nodes[0].location) from None
+    derived = {axiom.predicate for axiom in axioms}
     actions: dict[str, Action] = {}
     for node in action_nodes:
         action = _action(node, vocabulary)
         if action.name in actions:
             raise PddlSemanticError(f"duplicate action {action.name!r}", node.items[1].location)
+        for changed in changed_predicates(action.effects) & derived:
+            raise PddlSemanticError(
+                f"action {action.name!r} changes the derived predicate {changed!r}",
+                node.items[1].location,
+            )
         actions[action.name] = action
     return Domain(
-        name.text, requirements, types, constants, predicates, functions, actions, numeric
+        name.text, requirements, types, constants, predicates, functions, actions, numeric, axioms
     )
+
+
+def _axiom(node: SList, vocabulary: Vocabulary) -> Axiom:
+    """``(:derived (PREDICATE ?x - t ...) CONDITION)`` of a declared predicate."""
+    if len(node.items) != 3:
+        raise PddlSyntaxError("expected '(:derived (PREDICATE PARAMS) CONDITION)'", node.location)
+    head = expect_list(node.items[1], "'(PREDICATE PARAMS)'")
+    name = expect_symbol(head.items[0], "a predicate name") if head.items else None
+    if name is None:
+        raise PddlSyntaxError("empty derived predicate '()'", head.location)
+    where = f"in the axiom of {name.text!r}"
+    declaration = vocabulary.domain.predicates.get(name.text)
+    if declaration is None:
+        message = (
+            f"undeclared derived predicate {name.text!r} {known(vocabulary.domain.predicates)}"
+        )
+        raise PddlSemanticError(message, name.location)
+    params = parameters(SList(head.items[1:], head.location), vocabulary, where)
+    if len(params) != declaration.arity:
+        raise PddlSemanticError(
+            f"{name.text!r} takes {declaration.arity} arguments, got {len(params)} {where}",
+            head.location,
+        )
+    body = condition(node.items[2], vocabulary, {p.name: p.type for p in params}, where)
+    return Axiom(name.text, params, body)
 
 
 def _types(section: SList | None) -> dict[str, TypeDef]:
@@ -389,6 +432,11 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
     )
     vocabulary = Vocabulary(domain, {**domain.constants, **objects})
     init, numbers = _init(single.get(":init"), vocabulary)
+    for fact in init:
+        if fact.predicate in domain.derived_predicates():
+            raise PddlSemanticError(
+                f"derived atom {fact} in :init (axioms decide it)", single[":init"].location
+            )
     goal = None
     if ":goal" in single:
         expect_arity(single[":goal"], 1, "argument")

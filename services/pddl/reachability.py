@@ -2,7 +2,7 @@
 
 "Reachable" here means reachable in the delete relaxation, further relaxed as described
 in :mod:`services.pddl.relaxation` (disjunctions, universal conditions and dynamic
-negations count as true). It is an over-approximation: every fact that some real plan
+negations count as true). Derived atoms are reachable when an axiom's body is. It is an over-approximation: every fact that some real plan
 makes true, and every action instance that some real plan applies, is reachable; the
 converse need not hold. Fluent values are facts too (``(position cup1) = shelf1`` is the
 atom ``position(cup1, shelf1)``), so after relaxation a fluent may have several
@@ -28,7 +28,14 @@ from services.pddl.instances import ActionInstances
 from services.pddl.model import ROOT_TYPE, Fact, Problem, State, is_variable
 from services.pddl.objectsets import Bits, ObjectIndex
 from services.pddl.relations import Relations
-from services.pddl.relaxation import Body, Rule, action_rules, changed_names, relax_condition
+from services.pddl.relaxation import (
+    Body,
+    Rule,
+    action_rules,
+    axiom_rules,
+    changed_names,
+    relax_condition,
+)
 
 _INTERMEDIATE = "#"
 """Names of the fixpoint's intermediate relations start with this."""
@@ -72,6 +79,7 @@ class Reachability:
             for rule in action_rules(action, static)
             if self._constants_typed(rule.body)
         ]
+        rules += [r for r in axiom_rules(domain, static) if self._constants_typed(r.body)]
         guarded = [(rule, self._guards(rule.body)) for rule in rules]
         declared = self._declared_types(guarded)
 

@@ -16,7 +16,8 @@ satisfies it (an over-approximation):
 
 Delete effects are ignored; an ``assign`` adds its new value; a conditional effect adds its
 atom under the action's body plus the relaxed condition; ``forall`` effect variables are
-further body variables.
+further body variables. An axiom is a rule from its relaxed body to its derived atom;
+derived predicates are never static, so their negations are relaxed to true.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from dataclasses import dataclass, replace
 from itertools import count
 from typing import assert_never
 
+from services.pddl.axioms import changed_predicates
 from services.pddl.model import (
     Action,
     Add,
@@ -90,25 +92,13 @@ class Rule:
 
 
 def changed_names(domain: Domain) -> frozenset[str]:
-    """Predicates and functions that some effect adds, deletes or assigns; the others are
-    static, so their initial facts are all the facts they will ever have."""
-    names: set[str] = set()
-
-    def visit(effects: tuple[Effect, ...]) -> None:
-        for effect in effects:
-            match effect:
-                case Add(atom) | Delete(atom):
-                    names.add(atom.predicate)
-                case Assign(fluent, _):
-                    names.add(fluent.function)
-                case When(_, inner) | ForallEffect(_, inner):
-                    visit(inner)
-                case _:
-                    assert_never(effect)
-
+    """Predicates and functions that some effect adds, deletes or assigns, and the derived
+    predicates (they follow the state); the others are static, so their initial facts
+    are all the facts they will ever have."""
+    names = domain.derived_predicates()
     for action in domain.actions.values():
-        visit(action.effects)
-    return frozenset(names)
+        names |= changed_predicates(action.effects)
+    return names
 
 
 class _Collector:
@@ -226,6 +216,18 @@ def relax_condition(
     collector.walk(condition, {})
     body, substitution = collector.body()
     return body, {p.name: substitution[p.name] for p in params}
+
+
+def axiom_rules(domain: Domain, static: frozenset[str]) -> list[Rule]:
+    """One rule per axiom: its derived atom is reachable when its relaxed body is."""
+    rules: list[Rule] = []
+    fresh = count()
+    for axiom in domain.axioms:
+        body, placement = relax_condition(axiom.body, axiom.params, static, fresh)
+        if body.satisfiable:
+            terms = tuple(placement[p.name] for p in axiom.params)
+            rules.append(Rule(f":derived {axiom.predicate}", Pattern(axiom.predicate, terms), body))
+    return rules
 
 
 def action_rules(action: Action, static: frozenset[str]) -> list[Rule]:

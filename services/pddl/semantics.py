@@ -6,6 +6,9 @@ Rules (PDDL's):
 - Every condition of an effect (`when`) is evaluated in the state *before* the action;
   the successor deletes first and then adds, so a fact both deleted and added stays true.
 - `assign` removes the fluent's previous value and adds the new one.
+- Derived atoms hold by the domain's axioms: every condition is evaluated in the state
+  closed under them (:func:`derived_state`), stratum by stratum, each to its least
+  fixpoint; a state's own facts of derived predicates are ignored.
 - An action's cost is the amount of its `(increase (total-cost) ...)` effect (0 if it has
   none), a fluent amount read from the problem's numeric values; a plan's cost is the sum
   under a `(:metric minimize (total-cost))`, and its number of steps without one (as Fast
@@ -14,10 +17,13 @@ Rules (PDDL's):
 
 from __future__ import annotations
 
+import collections
+import threading
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from itertools import product
 from typing import assert_never
 
+from services.pddl.axioms import stratify
 from services.pddl.errors import PddlSemanticError
 from services.pddl.model import (
     Action,
@@ -25,6 +31,7 @@ from services.pddl.model import (
     And,
     Assign,
     Atom,
+    Axiom,
     Condition,
     Delete,
     Effect,
@@ -73,6 +80,56 @@ def _bindings(
 
 def holds(condition: Condition, state: State, problem: Problem, binding: Binding = {}) -> bool:  # noqa: B006
     """Whether `condition` is true in `state` with the variables of `binding`."""
+    if problem.domain.axioms:
+        state = derived_state(state, problem)
+    return _holds(condition, state, problem, binding)
+
+
+_CLOSED_SIZE = 16
+_closed: collections.OrderedDict[tuple[int, State], tuple[Problem, State]] = (
+    collections.OrderedDict()
+)
+_closed_lock = threading.Lock()
+
+
+def derived_state(state: State, problem: Problem) -> State:
+    """`state` with the derived atoms that the domain's axioms make true (the last few
+    closures are kept: one state is evaluated many times over)."""
+    key = (id(problem), state)
+    with _closed_lock:
+        cached = _closed.get(key)
+        if cached is not None and cached[0] is problem:
+            _closed.move_to_end(key)
+            return cached[1]
+    derived = problem.domain.derived_predicates()
+    closed = state.without_facts([f for name in derived for f in state.facts_of(name)])
+    for stratum in stratify(problem.domain.axioms):
+        closed = _fixpoint(stratum, closed, problem)
+    with _closed_lock:
+        _closed[key] = (problem, closed)
+        if len(_closed) > _CLOSED_SIZE:
+            _closed.popitem(last=False)
+    return closed
+
+
+def _fixpoint(axioms: Sequence[Axiom], state: State, problem: Problem) -> State:
+    """The least state above `state` closed under one stratum's axioms (naively: every
+    binding of every axiom, until a round derives nothing new)."""
+    while True:
+        new = {
+            fact
+            for axiom in axioms
+            for binding in _bindings(axiom.params, problem, {})
+            if (fact := Fact(axiom.predicate, tuple(binding[p.name] for p in axiom.params)))
+            not in state
+            and _holds(axiom.body, state, problem, binding)
+        }
+        if not new:
+            return state
+        state = state.with_facts(new)
+
+
+def _holds(condition: Condition, state: State, problem: Problem, binding: Binding) -> bool:
     match condition:
         case Atom(predicate, args):
             return Fact(predicate, tuple(ground(a, binding) for a in args)) in state
@@ -80,19 +137,19 @@ def holds(condition: Condition, state: State, problem: Problem, binding: Binding
             value = _side(left, state, binding)
             return value is not None and value == _side(right, state, binding)
         case Not(body):
-            return not holds(body, state, problem, binding)
+            return not _holds(body, state, problem, binding)
         case And(parts):
-            return all(holds(p, state, problem, binding) for p in parts)
+            return all(_holds(p, state, problem, binding) for p in parts)
         case Or(parts):
-            return any(holds(p, state, problem, binding) for p in parts)
+            return any(_holds(p, state, problem, binding) for p in parts)
         case Imply(antecedent, consequent):
-            return not holds(antecedent, state, problem, binding) or holds(
+            return not _holds(antecedent, state, problem, binding) or _holds(
                 consequent, state, problem, binding
             )
         case Exists(params, body):
-            return any(holds(body, state, problem, b) for b in _bindings(params, problem, binding))
+            return any(_holds(body, state, problem, b) for b in _bindings(params, problem, binding))
         case Forall(params, body):
-            return all(holds(body, state, problem, b) for b in _bindings(params, problem, binding))
+            return all(_holds(body, state, problem, b) for b in _bindings(params, problem, binding))
     raise TypeError(f"not a condition: {condition!r}")
 
 

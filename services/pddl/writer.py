@@ -18,6 +18,7 @@ from services.pddl.model import (
     And,
     Assign,
     Atom,
+    Axiom,
     Condition,
     Cost,
     Delete,
@@ -108,6 +109,11 @@ def write_cost(cost: Cost) -> str:
     return f"(increase ({TOTAL_COST}) {amount})"
 
 
+def _axiom(axiom: Axiom) -> str:
+    head = f"({' '.join((axiom.predicate, write_parameters(axiom.params)))})".replace(" )", ")")
+    return f"(:derived {head}\n{_INDENT * 2}{write_condition(axiom.body)})"
+
+
 def _action(action: Action) -> str:
     lines = [f"(:action {action.name}", f":parameters ({write_parameters(action.params)})"]
     lines.append(f":precondition {write_condition(action.precondition)}")
@@ -146,6 +152,7 @@ def write_domain(domain: Domain) -> str:
             for f in (*domain.functions.values(), *domain.numeric_functions.values())
         ]
         sections.append(_block(":functions", functions))
+    sections += [_axiom(a) for a in domain.axioms]
     sections += [_action(a) for a in domain.actions.values()]
     return f"\n{_INDENT}".join(sections) + ")\n"
 

@@ -12,7 +12,13 @@ from collections.abc import Iterator, Mapping, Sequence, Set
 
 from services.pddl import Fact, Problem, State
 from services.pddl.model import ROOT_TYPE, is_variable
-from services.pddl.relaxation import Body, action_rules, changed_names, relax_condition
+from services.pddl.relaxation import (
+    Body,
+    action_rules,
+    axiom_rules,
+    changed_names,
+    relax_condition,
+)
 
 Atoms = dict[str, set[tuple[str, ...]]]
 
@@ -29,6 +35,7 @@ class PlainReachability:
             self._initial.setdefault(fact.predicate, set()).add(tuple(fact.args))
         self.atoms: Atoms = {p: set(atoms) for p, atoms in self._initial.items()}
         rules = [rule for a in domain.actions.values() for rule in action_rules(a, static)]
+        rules += axiom_rules(domain, static)
         grown = True
         while grown:
             grown = False

@@ -48,9 +48,9 @@ def explore(task: CompiledTask) -> tuple[set[Fact], dict[str, set[tuple[str, ...
             parsed = pddl_parser.open(str(domain_file), str(problem_file))
             gc.collect()
             normalize.normalize(parsed)
-            _, _, actions, _, _, _ = instantiate.explore(parsed)
+            _, _, actions, _, axioms, _ = instantiate.explore(parsed)
     initial = {Fact(a.predicate, tuple(a.args)) for a in parsed.init if hasattr(a, "predicate")}
-    facts = _closure(initial, actions)
+    facts = _closure(initial, actions, axioms)
     instances: dict[str, set[tuple[str, ...]]] = {}
     for action in actions:
         if _fact_set(action.precondition) <= facts:
@@ -63,10 +63,10 @@ def _fact_set(literals) -> set[Fact]:
     return {Fact(c.predicate, tuple(c.args)) for c in literals if not c.negated}
 
 
-def _closure(initial: set[Fact], actions) -> set[Fact]:
-    """The relaxed closure of ``initial`` under the ground actions: the translator's
-    model over-approximates (it ignores inequalities), so its ground actions are
-    re-chained from the initial state, ignoring negative conditions as we do."""
+def _closure(initial: set[Fact], actions, axioms) -> set[Fact]:
+    """The relaxed closure of ``initial`` under the ground actions and axioms: the
+    translator's model over-approximates (it ignores inequalities), so its ground actions
+    are re-chained from the initial state, ignoring negative conditions as we do."""
     facts = set(initial)
     while True:
         new = {
@@ -75,6 +75,11 @@ def _closure(initial: set[Fact], actions) -> set[Fact]:
             if _fact_set(action.precondition) <= facts
             for conditions, atom in action.add_effects
             if _fact_set(conditions) <= facts
+        }
+        new |= {
+            Fact(axiom.effect.predicate, tuple(axiom.effect.args))
+            for axiom in axioms
+            if not axiom.effect.negated and _fact_set(axiom.condition) <= facts
         }
         if new <= facts:
             return facts

@@ -1,0 +1,7 @@
+(define (problem power-two-rooms)
+  (:domain power)
+  (:objects g - generator s1 s2 - switch l1 l2 l3 l4 - lamp hall attic - room)
+  (:init (source g)
+         (wire g s1) (wire s1 l1) (wire s1 s2) (wire s2 l2) (wire s2 l3)
+         (in l1 hall) (in l2 hall) (in l3 attic) (in l4 attic))
+  (:goal (and (signed-off hall) (lit l3) (not (powered l1)))))
