@@ -16,11 +16,16 @@ raises
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
-from typing import TypeVar
 
 from services.pddl.axioms import changed_predicates, stratify
+from services.pddl.declarations import (
+    axiom,
+    function_declarations,
+    predicate_declarations,
+    type_definitions,
+)
 from services.pddl.errors import (
     PddlSemanticError,
     PddlSyntaxError,
@@ -30,7 +35,6 @@ from services.pddl.formulas import (
     action_effects,
     atom,
     condition,
-    either_symbol,
     equality,
     expect_arity,
     expect_list,
@@ -46,7 +50,6 @@ from services.pddl.model import (
     TOTAL_COST,
     TRUE,
     Action,
-    Axiom,
     Condition,
     Cost,
     Domain,
@@ -54,11 +57,8 @@ from services.pddl.model import (
     Equals,
     Fact,
     FluentTerm,
-    Function,
-    Predicate,
     Problem,
     State,
-    TypeDef,
 )
 from services.pddl.sexpr import Node, SList, Symbol, read
 from services.pddl.vocabulary import Vocabulary, known
@@ -94,9 +94,6 @@ _UNSUPPORTED_SECTIONS = frozenset(
 """Sections of PDDL 1.2-3.1 (and PDDL+) that are valid but not handled: refused by name."""
 
 _DIRECTIONS = frozenset({"minimize", "maximize"})
-
-_Declaration = TypeVar("_Declaration", Predicate, Function)
-_ValueType = TypeVar("_ValueType", Symbol | None, None)
 
 
 def load_domain(path: str | Path) -> Domain:
@@ -204,19 +201,15 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
     single, repeated = _single_sections(sections, _DOMAIN_SECTIONS, (":action", ":derived"))
     action_nodes = [node for node in repeated if node.head() == ":action"]
     requirements = _requirements(single.get(":requirements"))
-    types = _types(single.get(":types"))
+    types = type_definitions(single.get(":types"))
     try:
         bare = Domain(name.text, requirements, types, {}, {}, {}, {})
     except PddlSemanticError as error:
         raise PddlSemanticError(error.message, single[":types"].location) from None
     constants = _typed_objects(single.get(":constants"), Vocabulary(bare, {}), "in :constants", {})
     vocabulary = Vocabulary(bare, constants)
-    predicates = _declarations(
-        _predicate_entries(single.get(":predicates")), vocabulary, _declared_predicate, "predicate"
-    )
-    every_function = _declarations(
-        _function_entries(single.get(":functions")), vocabulary, _function, "function"
-    )
+    predicates = predicate_declarations(single.get(":predicates"), vocabulary)
+    every_function = function_declarations(single.get(":functions"), vocabulary)
     functions = {n: f for n, f in every_function.items() if f.value_type != NUMBER}
     numeric = {n: f for n, f in every_function.items() if f.value_type == NUMBER}
     for clash in predicates.keys() & every_function.keys():
@@ -229,7 +222,7 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
     )
     vocabulary = Vocabulary(signature, constants)
     axiom_nodes = [node for node in repeated if node.head() == ":derived"]
-    axioms = tuple(_axiom(node, vocabulary) for node in axiom_nodes)
+    axioms = tuple(axiom(node, vocabulary) for node in axiom_nodes)
     if axiom_nodes:
         try:
             stratify(axioms)
@@ -250,133 +243,6 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
     return Domain(
         name.text, requirements, types, constants, predicates, functions, actions, numeric, axioms
     )
-
-
-def _axiom(node: SList, vocabulary: Vocabulary) -> Axiom:
-    """``(:derived (PREDICATE ?x - t ...) CONDITION)`` of a declared predicate."""
-    if len(node.items) != 3:
-        raise PddlSyntaxError("expected '(:derived (PREDICATE PARAMS) CONDITION)'", node.location)
-    head = expect_list(node.items[1], "'(PREDICATE PARAMS)'")
-    name = expect_symbol(head.items[0], "a predicate name") if head.items else None
-    if name is None:
-        raise PddlSyntaxError("empty derived predicate '()'", head.location)
-    where = f"in the axiom of {name.text!r}"
-    declaration = vocabulary.domain.predicates.get(name.text)
-    if declaration is None:
-        message = (
-            f"undeclared derived predicate {name.text!r} {known(vocabulary.domain.predicates)}"
-        )
-        raise PddlSemanticError(message, name.location)
-    params = parameters(SList(head.items[1:], head.location), vocabulary, where)
-    if len(params) != declaration.arity:
-        raise PddlSemanticError(
-            f"{name.text!r} takes {declaration.arity} arguments, got {len(params)} {where}",
-            head.location,
-        )
-    body = condition(node.items[2], vocabulary, {p.name: p.type for p in params}, where)
-    return Axiom(name.text, params, body)
-
-
-def _types(section: SList | None) -> dict[str, TypeDef]:
-    """Collect every ``child - parent`` group; parents accumulate over groups in source
-    order, and ``object`` is dropped as a parent when a type has a more specific one."""
-    parents: dict[str, list[str]] = {}
-    if section is None:
-        return {}
-    for child, parent in typed_list(section.items[1:], "a type name", either=False):
-        if child.text == ROOT_TYPE:
-            if parent is None or parent.text == ROOT_TYPE:
-                continue  # "(:types robot object)" only repeats the root type
-            raise PddlSemanticError("type 'object' cannot have a parent", child.location)
-        entry = parents.setdefault(child.text, [])
-        parent_name = parent.text if parent else ROOT_TYPE
-        if parent_name not in entry:
-            entry.append(parent_name)
-        if parent_name != ROOT_TYPE:
-            parents.setdefault(parent_name, [])
-    result = {}
-    for type_name, entry in parents.items():
-        specific = [p for p in entry if p != ROOT_TYPE]
-        result[type_name] = TypeDef(type_name, tuple(specific or [ROOT_TYPE]))
-    return result
-
-
-def _predicate(node: SList, vocabulary: Vocabulary, where: str) -> Predicate:
-    name = expect_symbol(node.items[0], "a predicate name") if node.items else None
-    if name is None:
-        raise PddlSyntaxError("empty predicate declaration '()'", node.location)
-    # A declaration's parameter names only count places: "(in ?obj ?obj)" is valid.
-    params = parameters(SList(node.items[1:], node.location), vocabulary, where, distinct=False)
-    return Predicate(name.text, params)
-
-
-def _declarations(
-    entries: Sequence[tuple[SList, _ValueType]],
-    vocabulary: Vocabulary,
-    declare: Callable[[SList, _ValueType, Vocabulary, str], _Declaration],
-    kind: str,
-) -> dict[str, _Declaration]:
-    """Predicate or function declarations by name, each entry a declaration's node and
-    its value type (functions only); a name may be declared once."""
-    result: dict[str, _Declaration] = {}
-    for node, value_type in entries:
-        where = f"in the declaration of {kind} {node.head()!r}"
-        declaration = declare(node, value_type, vocabulary, where)
-        if declaration.name in result:
-            raise PddlSemanticError(f"duplicate {kind} {declaration.name!r}", node.location)
-        result[declaration.name] = declaration
-    return result
-
-
-def _predicate_entries(section: SList | None) -> list[tuple[SList, None]]:
-    if section is None:
-        return []
-    return [(expect_list(node, "a predicate declaration"), None) for node in section.items[1:]]
-
-
-def _declared_predicate(node: SList, _: None, vocabulary: Vocabulary, where: str) -> Predicate:
-    return _predicate(node, vocabulary, where)
-
-
-def _function_entries(section: SList | None) -> list[tuple[SList, Symbol | None]]:
-    """Function heads, each with the type of the ``- type`` group it precedes (like a
-    typed list; None after the last group)."""
-    if section is None:
-        return []
-    items = section.items[1:]
-    entries: list[tuple[SList, Symbol | None]] = []
-    pending: list[SList] = []
-    index = 0
-    while index < len(items):
-        node = items[index]
-        if isinstance(node, Symbol) and node.text == "-":
-            if index + 1 >= len(items) or not pending:
-                raise PddlSyntaxError(
-                    "'-' must follow function declarations and precede a type", node.location
-                )
-            value_type = items[index + 1]
-            if isinstance(value_type, SList):
-                value_type = either_symbol(value_type)
-            entries.extend((p, value_type) for p in pending)
-            pending = []
-            index += 2
-            continue
-        pending.append(expect_list(node, "a function declaration"))
-        index += 1
-    entries.extend((p, None) for p in pending)
-    return entries
-
-
-def _function(
-    node: SList, value_type: Symbol | None, vocabulary: Vocabulary, where: str
-) -> Function:
-    """An object-valued function, or a numeric one (``- number``, or no type at all, as
-    in PDDL 3.1)."""
-    predicate = _predicate(node, vocabulary, where)
-    if value_type is None or value_type.text == NUMBER:
-        return Function(predicate.name, predicate.params, NUMBER)
-    vocabulary.check_type(value_type.text, where, value_type.location)
-    return Function(predicate.name, predicate.params, value_type.text)
 
 
 def _action(node: SList, vocabulary: Vocabulary) -> Action:
