@@ -3,7 +3,7 @@
 Fast Downward reads neither object fluents nor a type with several parents, so:
 
 * every type except ``object`` becomes a unary predicate that holds for each object of
-  the type or a subtype; objects are written untyped, and each action parameter or
+  the type or a subtype (an ``either`` type: of any member type); objects are written untyped, and each action parameter or
   quantified variable is guarded by its type predicate (``exists`` conjoins the guard,
   ``forall`` implies from it, a ``forall`` effect conditions on it);
 * an object fluent ``f`` of arity n becomes a predicate ``f`` of arity n+1 (value last);
@@ -11,7 +11,12 @@ Fast Downward reads neither object fluents nor a type with several parents, so:
   ``(forall (?old) (when (f x ?old) (not (f x ?old))))`` and adds ``(f x v)`` (when the
   old value is ``v``, the add wins, as in every PDDL planner);
 * nested conditional effects are flattened into one ``when`` with the conjoined
-  condition.
+  condition;
+* action costs are kept: numeric functions, ``(increase (total-cost) ...)`` effects,
+  numeric values in ``:init`` and the problem's ``:metric``, so that Fast Downward
+  optimises them (without a metric, it counts every action as 1);
+* axioms are passed through (Fast Downward reads derived predicates), their parameters
+  guarded by type like an action's.
 
 Action names and parameter order are unchanged, so a plan of the compiled task is a plan
 of the original; :meth:`CompiledTask.decode` checks each step against the domain.
@@ -20,11 +25,12 @@ of the original; :meth:`CompiledTask.decode` checks each step against the domain
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import assert_never
 
 from services.pddl.errors import PddlSemanticError
 from services.pddl.model import (
+    NUMBER,
     ROOT_TYPE,
     Add,
     And,
@@ -47,9 +53,10 @@ from services.pddl.model import (
     Predicate,
     Problem,
     When,
+    type_members,
 )
 from services.pddl.vocabulary import Vocabulary, check_condition
-from services.pddl.writer import write_condition
+from services.pddl.writer import write_condition, write_cost, write_term
 
 _INDENT = "  "
 _OLD_VALUE = "?old"
@@ -100,21 +107,13 @@ def compile_task(
         raise PddlSemanticError(f"problem {problem.name!r} has no goal and none was given")
     extra_facts = tuple(extra_facts)
     helpers = _helper_predicates(domain, extra_facts, extra_predicates)
-    augmented = Domain(
-        domain.name,
-        domain.requirements,
-        domain.types,
-        domain.constants,
-        {**domain.predicates, **helpers},
-        domain.functions,
-        domain.actions,
-    )
+    augmented = replace(domain, predicates={**domain.predicates, **helpers})
     check_condition(goal, Vocabulary(augmented, problem.all_objects()), {}, "in the goal")
     names = _Names(augmented)
+    compiled_goal = _condition(goal, names)
+    domain_text = _domain_text(augmented, names)
     return CompiledTask(
-        domain,
-        _domain_text(augmented, names),
-        _problem_text(problem, goal, extra_facts, names),
+        domain, domain_text, _problem_text(problem, compiled_goal, extra_facts, names)
     )
 
 
@@ -133,25 +132,33 @@ def _helper_predicates(
 
 
 class _Names:
-    """The type predicates' names, chosen not to clash with any domain name."""
+    """The type predicates' names, chosen not to clash with any domain name: one per
+    declared type, and one per ``either`` type as the compilation meets it (so the
+    domain's predicates are listed after its actions and the goal are compiled)."""
 
     def __init__(self, domain: Domain) -> None:
         self.domain = domain
-        taken = set(domain.predicates) | set(domain.functions)
+        self._taken = set(domain.predicates) | set(domain.functions)
+        self._taken |= set(domain.numeric_functions)
         self.type_predicate: dict[str, str] = {}
         for type_name in domain.types:
-            if type_name == ROOT_TYPE:
-                continue
-            name = f"type-{type_name}"
-            while name in taken:
-                name += "-"
-            taken.add(name)
-            self.type_predicate[type_name] = name
+            if type_name != ROOT_TYPE:
+                self._allocate(type_name)
+
+    def _allocate(self, type_name: str) -> str:
+        members = type_members(type_name)
+        name = f"type-{members[0]}" if len(members) == 1 else f"type-either-{'-'.join(members)}"
+        while name in self._taken:
+            name += "-"
+        self._taken.add(name)
+        self.type_predicate[type_name] = name
+        return name
 
     def guard(self, param: Parameter) -> Condition | None:
         if param.type == ROOT_TYPE:
             return None
-        return Atom(self.type_predicate[param.type], (param.name,))
+        name = self.type_predicate.get(param.type) or self._allocate(param.type)
+        return Atom(name, (param.name,))
 
     def guards(self, params: Iterable[Parameter]) -> tuple[Condition, ...]:
         return tuple(g for p in params if (g := self.guard(p)) is not None)
@@ -232,22 +239,13 @@ def _write_flat(effect: _FlatEffect) -> str:
 
 
 def _domain_text(domain: Domain, names: _Names) -> str:
-    predicates = [f"({name} ?x)" for name in names.type_predicate.values()]
-    predicates += [
-        f"({' '.join((p.name, *(x.name for x in p.params)))})" for p in domain.predicates.values()
-    ]
-    predicates += [
-        f"({' '.join((f.name, *(x.name for x in f.params), '?value'))})"
-        for f in domain.functions.values()
-    ]
-    sections = [f"(define (domain {domain.name})", "(:requirements :adl :equality)"]
-    if domain.constants:
-        sections.append(_block(":constants", list(domain.constants)))
-    sections.append(_block(":predicates", predicates))
+    actions = []
     for action in domain.actions.values():
         precondition = And((*names.guards(action.params), _condition(action.precondition, names)))
         effects = [_write_flat(e) for e in _flatten(action.effects, names)]
-        sections.append(
+        if action.cost is not None:
+            effects.append(write_cost(action.cost))
+        actions.append(
             f"\n{_INDENT * 2}".join(
                 (
                     f"(:action {action.name}",
@@ -257,22 +255,60 @@ def _domain_text(domain: Domain, names: _Names) -> str:
                 )
             )
         )
+    axioms = []
+    for axiom in domain.axioms:
+        head = " ".join((axiom.predicate, *(p.name for p in axiom.params)))
+        body = And((*names.guards(axiom.params), _condition(axiom.body, names)))
+        axioms.append(f"(:derived ({head})\n{_INDENT * 2}{write_condition(body)})")
+    predicates = [f"({name} ?x)" for name in names.type_predicate.values()]
+    predicates += [
+        f"({' '.join((p.name, *(f'?x{i}' for i in range(p.arity))))})"
+        for p in domain.predicates.values()
+    ]
+    predicates += [
+        f"({' '.join((f.name, *(f'?x{i}' for i in range(f.arity)), '?value'))})"
+        for f in domain.functions.values()
+    ]
+    requirements = ":adl :equality" + (" :action-costs" if domain.numeric_functions else "")
+    requirements += " :derived-predicates" if domain.axioms else ""
+    sections = [f"(define (domain {domain.name})", f"(:requirements {requirements})"]
+    if domain.constants:
+        sections.append(_block(":constants", list(domain.constants)))
+    sections.append(_block(":predicates", predicates))
+    if domain.numeric_functions:
+        numeric = [
+            f"({' '.join((f.name, *(f'?x{i}' for i in range(f.arity))))}) - {NUMBER}"
+            for f in domain.numeric_functions.values()
+        ]
+        sections.append(_block(":functions", numeric))
+    sections += axioms
+    sections += actions
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 
 def _problem_text(problem: Problem, goal: Condition, extra: tuple[Fact, ...], names: _Names) -> str:
+    """``goal`` is compiled already."""
     domain = problem.domain
     type_facts = [
         f"({names.type_predicate[t]} {obj})"
         for obj, obj_type in problem.all_objects().items()
         for t in sorted(domain.ancestors(obj_type) - {ROOT_TYPE})
     ]
+    type_facts += [
+        f"({predicate} {obj})"
+        for type_name, predicate in names.type_predicate.items()
+        if len(type_members(type_name)) > 1
+        for obj in sorted(problem.objects_of_type(type_name))
+    ]
     facts = type_facts + sorted({str(f) for f in (*problem.init, *extra)})
+    facts += [f"(= {f} {value})" for f, value in sorted(problem.numbers.items())]
     sections = [f"(define (problem {problem.name})", f"(:domain {domain.name})"]
     if problem.objects:
         sections.append(_block(":objects", list(problem.objects)))
     sections.append(_block(":init", facts))
-    sections.append(f"(:goal {write_condition(_condition(goal, names))})")
+    sections.append(f"(:goal {write_condition(goal)})")
+    if problem.metric is not None:
+        sections.append(f"(:metric minimize {write_term(problem.metric)})")
     return f"\n{_INDENT}".join(sections) + ")\n"
 
 

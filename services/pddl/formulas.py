@@ -17,11 +17,13 @@ from services.pddl.errors import (
 )
 from services.pddl.model import (
     ROOT_TYPE,
+    TOTAL_COST,
     Add,
     And,
     Assign,
     Atom,
     Condition,
+    Cost,
     Delete,
     Effect,
     Equals,
@@ -35,11 +37,14 @@ from services.pddl.model import (
     Parameter,
     Term,
     When,
+    either_type,
 )
 from services.pddl.sexpr import Node, SList, Symbol
 from services.pddl.vocabulary import Vocabulary
 
-_NUMERIC_EFFECTS = frozenset({"increase", "decrease", "scale-up", "scale-down"})
+_NUMERIC_EFFECTS = frozenset({"decrease", "scale-up", "scale-down"})
+_ARITHMETIC = frozenset({"+", "-", "*", "/"})
+NUMERIC_COMPARISONS = frozenset({"<", "<=", ">", ">="})
 
 
 # --- structural helpers -----------------------------------------------------------------
@@ -63,8 +68,12 @@ def expect_arity(node: SList, count: int, what: str) -> None:
         raise PddlSyntaxError(f"'{node.head()}' takes {count} {what}, found {found}", node.location)
 
 
-def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol | None]]:
-    """Read ``a b - t c`` as ``[(a, t), (b, t), (c, None)]``; None means untyped."""
+def typed_list(
+    items: tuple[Node, ...], what: str, *, either: bool = True
+) -> list[tuple[Symbol, Symbol | None]]:
+    """Read ``a b - t c`` as ``[(a, t), (b, t), (c, None)]``; None means untyped. A type
+    ``(either t u)`` comes back as a symbol spelled :func:`either_type` at the list's
+    location, unless ``either`` is False (the parents in ``:types``)."""
     result: list[tuple[Symbol, Symbol | None]] = []
     pending: list[Symbol] = []
     index = 0
@@ -78,11 +87,7 @@ def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol 
             raise PddlSyntaxError("'-' must be followed by a type", symbol.location)
         type_node = items[index + 1]
         if isinstance(type_node, SList):
-            if type_node.head() == "either":
-                raise UnsupportedFeatureError(
-                    "'either' types are not supported", type_node.location
-                )
-            raise PddlSyntaxError("expected a type name after '-'", type_node.location)
+            type_node = either_symbol(type_node, allowed=either)
         if not pending:
             raise PddlSyntaxError(
                 f"type {type_node.text!r} has nothing to apply to", symbol.location
@@ -94,10 +99,27 @@ def typed_list(items: tuple[Node, ...], what: str) -> list[tuple[Symbol, Symbol 
     return result
 
 
+def either_symbol(node: SList, *, allowed: bool = True) -> Symbol:
+    """``(either t u ...)`` as one symbol naming the union type (see
+    :func:`~services.pddl.model.either_type`)."""
+    if node.head() != "either":
+        raise PddlSyntaxError("expected a type name or '(either TYPE...)' after '-'", node.location)
+    if not allowed:
+        raise UnsupportedFeatureError(
+            "'either' is not supported as the parent of a type", node.location
+        )
+    members = [expect_symbol(item, "a type name in 'either'") for item in node.items[1:]]
+    if not members:
+        raise PddlSyntaxError("'(either)' names no type", node.location)
+    return Symbol(either_type(m.text for m in members), node.location)
+
+
 def parameters(
-    node: Node, vocabulary: Vocabulary, where: str, *, variables: bool = True
+    node: Node, vocabulary: Vocabulary, where: str, *, variables: bool = True, distinct: bool = True
 ) -> tuple[Parameter, ...]:
-    """A parenthesised typed list of variables; types must be declared, names unique."""
+    """A parenthesised typed list of variables; types must be declared, and names unique
+    if ``distinct`` (those of actions, quantifiers and axioms bind; a predicate's or a
+    function's declaration may repeat a name)."""
     entries = typed_list(expect_list(node, "a parameter list").items, "a parameter")
     seen: set[str] = set()
     result = []
@@ -106,7 +128,7 @@ def parameters(
             raise PddlSyntaxError(
                 f"expected a variable such as '?x', found {name.text!r}", name.location
             )
-        if name.text in seen:
+        if distinct and name.text in seen:
             raise PddlSemanticError(f"duplicate parameter {name.text!r} {where}", name.location)
         seen.add(name.text)
         type_name = type_symbol.text if type_symbol else ROOT_TYPE
@@ -156,14 +178,40 @@ def atom(node: Node, vocabulary: Vocabulary, variables: Mapping[str, str], where
 
 
 def fluent_term(
-    node: SList, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+    node: SList,
+    vocabulary: Vocabulary,
+    variables: Mapping[str, str],
+    where: str,
+    *,
+    numeric: bool = False,
 ) -> FluentTerm:
+    """``(f a ...)`` of an object-valued function, or with ``numeric`` of a numeric one."""
     if not node.items:
         raise PddlSyntaxError("empty function term '()'", node.location)
     head = expect_symbol(node.items[0], "a function name")
     args, locations = _arguments(node, where)
-    vocabulary.check_fluent(head.text, args, variables, where, locations)
+    vocabulary.check_fluent(head.text, args, variables, where, locations, numeric=numeric)
     return FluentTerm(head.text, args)
+
+
+def number(symbol: Symbol, where: str) -> int:
+    """A non-negative integer such as ``5`` or ``5.0`` (Fast Downward's costs are
+    integers; a fraction or a negative number is refused)."""
+    try:
+        value = float(symbol.text)
+    except ValueError:
+        message = f"expected a number, found {symbol.text!r} {where}"
+        raise PddlSyntaxError(message, symbol.location) from None
+    if not value.is_integer():
+        raise UnsupportedFeatureError(
+            f"fractional number {symbol.text!r} is not supported {where} (costs are integers)",
+            symbol.location,
+        )
+    if value < 0:
+        raise PddlSemanticError(
+            f"negative number {symbol.text!r} {where} (costs are non-negative)", symbol.location
+        )
+    return int(value)
 
 
 def equality(
@@ -221,6 +269,10 @@ def condition(
             return Exists(params, body) if head == "exists" else Forall(params, body)
         case "=":
             return equality(node, vocabulary, variables, where)
+        case name if name in NUMERIC_COMPARISONS:
+            raise UnsupportedFeatureError(
+                f"numeric comparison {name!r} is not supported {where}", node.location
+            )
         case None:
             raise PddlSyntaxError("expected a condition", node.location)
         case _:
@@ -228,6 +280,53 @@ def condition(
 
 
 # --- effects ----------------------------------------------------------------------------
+
+
+def action_effects(
+    node: Node, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+) -> tuple[tuple[Effect, ...], Cost | None]:
+    """An action's effect: its conjuncts, and the amount of its one top-level
+    ``(increase (total-cost) AMOUNT)`` (None if it has none)."""
+    node = expect_list(node, "an effect")
+    parts = node.items[1:] if node.head() == "and" else (node,)
+    result: list[Effect] = []
+    cost: Cost | None = None
+    for part in parts:
+        if isinstance(part, SList) and part.head() == "increase":
+            if cost is not None:
+                raise PddlSemanticError(f"a second cost effect {where}", part.location)
+            cost = cost_effect(part, vocabulary, variables, where)
+        else:
+            result.extend(effects(part, vocabulary, variables, where))
+    return tuple(result), cost
+
+
+def cost_effect(
+    node: SList, vocabulary: Vocabulary, variables: Mapping[str, str], where: str
+) -> Cost:
+    """``(increase (total-cost) AMOUNT)``: AMOUNT a non-negative integer or a numeric
+    fluent term (static: nothing but ``total-cost`` ever changes)."""
+    expect_arity(node, 2, "arguments")
+    target, amount = node.items[1:]
+    if not (isinstance(target, SList) and target.head() == TOTAL_COST and len(target.items) == 1):
+        raise UnsupportedFeatureError(
+            f"numeric effects are only supported as '(increase (total-cost) ...)' {where}",
+            target.location,
+        )
+    fluent_term(target, vocabulary, variables, where, numeric=True)
+    if isinstance(amount, Symbol):
+        return number(amount, where)
+    if amount.head() in _ARITHMETIC:
+        raise UnsupportedFeatureError(
+            f"arithmetic ({amount.head()!r}) in an action cost is not supported {where}",
+            amount.location,
+        )
+    term = fluent_term(amount, vocabulary, variables, where, numeric=True)
+    if term.function == TOTAL_COST:
+        raise UnsupportedFeatureError(
+            f"an action cost cannot depend on 'total-cost' {where}", amount.location
+        )
+    return term
 
 
 def effects(
@@ -262,9 +361,14 @@ def effects(
             return (
                 ForallEffect(params, effects(rest[1], vocabulary, bind(variables, params), where)),
             )
+        case "increase":
+            raise UnsupportedFeatureError(
+                f"a cost effect is only supported at the top level of an action's effect {where}",
+                node.location,
+            )
         case name if name in _NUMERIC_EFFECTS:
             raise UnsupportedFeatureError(
-                f"numeric effect {name!r} is not supported", node.location
+                f"numeric effect {name!r} is not supported {where}", node.location
             )
         case None:
             raise PddlSyntaxError("expected an effect", node.location)

@@ -17,6 +17,13 @@ Types
     several parents; ``Domain.ancestors(t)`` is the reflexive-transitive closure, so it
     holds ``t`` itself and ``object``.
 
+    A union type ``(either a b)`` (of a parameter, a predicate's or function's argument,
+    a function's value, a constant or an object) is a type name too, spelled as written:
+    :func:`either_type` builds the canonical spelling (members sorted, no repeats) and
+    :func:`type_members` takes it apart. A variable of that type ranges over the objects
+    of ``a`` and those of ``b``; an *object* declared ``(either a b)`` is an object of
+    both types (it has the ancestors of each).
+
 Object fluents in states
     A :class:`State` is a set of ground :class:`Fact`. The value of an object fluent is a
     fact too, with the value appended as the last argument: ``(position cup1) = shelf1``
@@ -26,12 +33,14 @@ Object fluents in states
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import NamedTuple, TypeVar
+from typing import TypeVar
 
 from services.pddl.errors import PddlSemanticError
+from services.pddl.state import Fact as Fact  # re-exported: states are part of the model
+from services.pddl.state import State as State
 
 ROOT_TYPE = "object"
 
@@ -41,6 +50,29 @@ Term = str
 def is_variable(term: Term) -> bool:
     """True for a variable (``?x``), False for an object name."""
     return term.startswith("?")
+
+
+_EITHER = "(either "
+
+
+def either_type(members: Iterable[str]) -> str:
+    """The type name of the union of ``members``: ``(either a b)`` with the members
+    sorted and repeats dropped; a single member is its own name, and a union with
+    ``object`` is ``object``."""
+    names = sorted(set(members))
+    if not names:
+        raise ValueError("an 'either' type needs at least one member")
+    if ROOT_TYPE in names:
+        return ROOT_TYPE
+    return names[0] if len(names) == 1 else f"{_EITHER}{' '.join(names)})"
+
+
+def type_members(type_name: str) -> tuple[str, ...]:
+    """The declared types a type name stands for: the members of an ``either`` type,
+    else the name itself."""
+    if type_name.startswith(_EITHER) and type_name.endswith(")"):
+        return tuple(type_name[len(_EITHER) : -1].split())
+    return (type_name,)
 
 
 _Value = TypeVar("_Value")
@@ -79,9 +111,17 @@ class Predicate:
         return len(self.params)
 
 
+NUMBER = "number"
+"""The value type of a numeric function (``:action-costs``: ``(road-length ?a ?b) - number``)."""
+
+TOTAL_COST = "total-cost"
+"""The one numeric fluent an effect may change (``(increase (total-cost) ...)``)."""
+
+
 @dataclass(frozen=True, slots=True)
 class Function:
-    """An object-valued function: ``(position ?t - transportable) - base``."""
+    """An object-valued function, ``(position ?t - transportable) - base``, or, in
+    ``Domain.numeric_functions``, a numeric one with value type :data:`NUMBER`."""
 
     name: str
     params: tuple[Parameter, ...]
@@ -196,104 +236,33 @@ class ForallEffect:
 Effect = Add | Delete | Assign | When | ForallEffect
 
 
+Cost = int | FluentTerm
+"""What an action adds to ``total-cost``: a non-negative integer or a static numeric
+fluent such as ``(road-length ?from ?to)``, whose values the problem gives."""
+
+
 @dataclass(frozen=True, slots=True)
 class Action:
-    """An action schema. ``effects`` is the top-level conjunction, in source order."""
+    """An action schema. ``effects`` is the top-level conjunction, in source order;
+    ``cost`` is the amount of its ``(increase (total-cost) ...)`` effect, None if it
+    has none (then it costs 0 under a total-cost metric)."""
 
     name: str
     params: tuple[Parameter, ...]
     precondition: Condition
     effects: tuple[Effect, ...]
+    cost: Cost | None = None
 
 
-# --- facts and states -------------------------------------------------------------------
-
-
-class Fact(NamedTuple):
-    """A ground atom, or an object-fluent value with the value as last argument."""
+@dataclass(frozen=True, slots=True)
+class Axiom:
+    """``(:derived (predicate ?x - t ...) body)``: the derived atom holds in a state
+    exactly when some axiom of its predicate has a true body (see
+    :mod:`services.pddl.axioms`); no action changes it and no problem lists it."""
 
     predicate: str
-    args: tuple[str, ...]
-
-    def __str__(self) -> str:
-        return f"({' '.join((self.predicate, *self.args))})"
-
-
-class State:
-    """An immutable world state under the closed-world assumption: the facts that hold.
-
-    Object fluents are facts with the value appended (see the module docstring);
-    :meth:`value` reads one back and :meth:`set_value` replaces it. A state does not know
-    which names are functions, so it cannot stop :meth:`apply` from giving a fluent two
-    values; :meth:`set_value` and the parser never do. Indexes by predicate are built on
-    first use and shared by later queries.
-    """
-
-    __slots__ = ("_by_predicate", "_facts", "_values")
-
-    def __init__(self, facts: Iterable[Fact] = ()) -> None:
-        self._facts = frozenset(facts)
-        self._by_predicate: dict[str, frozenset[Fact]] | None = None
-        self._values: dict[str, dict[tuple[str, ...], str]] = {}
-
-    @property
-    def facts(self) -> frozenset[Fact]:
-        return self._facts
-
-    def holds(self, fact: Fact) -> bool:
-        return fact in self._facts
-
-    def facts_of(self, predicate: str) -> frozenset[Fact]:
-        """All facts of one predicate or function (empty if there are none)."""
-        if self._by_predicate is None:
-            groups: dict[str, set[Fact]] = {}
-            for fact in self._facts:
-                groups.setdefault(fact.predicate, set()).add(fact)
-            self._by_predicate = {name: frozenset(group) for name, group in groups.items()}
-        return self._by_predicate.get(predicate, frozenset())
-
-    def value(self, function: str, args: tuple[str, ...]) -> str | None:
-        """The value of the fluent ``(function *args)``, or None if it is undefined."""
-        values = self._values.get(function)
-        if values is None:
-            values = {fact.args[:-1]: fact.args[-1] for fact in self.facts_of(function)}
-            self._values[function] = values
-        return values.get(tuple(args))
-
-    def apply(self, add: Iterable[Fact], delete: Iterable[Fact]) -> State:
-        """The successor state: deletes first, then adds, so a fact in both stays true."""
-        return State((self._facts - frozenset(delete)) | frozenset(add))
-
-    def with_facts(self, facts: Iterable[Fact]) -> State:
-        return State(self._facts | frozenset(facts))
-
-    def without_facts(self, facts: Iterable[Fact]) -> State:
-        return State(self._facts - frozenset(facts))
-
-    def set_value(self, function: str, args: tuple[str, ...], value: str | None) -> State:
-        """The state where ``(function *args)`` equals ``value`` (undefined if None)."""
-        old = self.value(function, args)
-        delete = () if old is None else (Fact(function, (*args, old)),)
-        add = () if value is None else (Fact(function, (*args, value)),)
-        return self.apply(add, delete)
-
-    def __contains__(self, fact: object) -> bool:
-        return fact in self._facts
-
-    def __iter__(self) -> Iterator[Fact]:
-        return iter(self._facts)
-
-    def __len__(self) -> int:
-        return len(self._facts)
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, State) and self._facts == other._facts
-
-    def __hash__(self) -> int:
-        return hash(self._facts)
-
-    def __repr__(self) -> str:
-        return f"State({sorted(self._facts)!r})"
+    params: tuple[Parameter, ...]
+    body: Condition
 
 
 # --- domain and problem -----------------------------------------------------------------
@@ -327,6 +296,9 @@ class Domain:
     """A planning domain. Mappings are keyed by name and read-only.
 
     ``types`` always holds ``object``; every other type has at least one parent.
+    ``functions`` are the object-valued functions, ``numeric_functions`` the numeric
+    ones (``total-cost`` and the static fluents that action costs read). ``axioms``
+    define the derived predicates (declared in ``predicates`` like the others).
     """
 
     name: str
@@ -336,47 +308,72 @@ class Domain:
     predicates: Mapping[str, Predicate]
     functions: Mapping[str, Function]
     actions: Mapping[str, Action]
+    numeric_functions: Mapping[str, Function] = field(default_factory=dict)
+    axioms: tuple[Axiom, ...] = ()
     _ancestors: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         types = dict(self.types)
         types.setdefault(ROOT_TYPE, TypeDef(ROOT_TYPE, ()))
-        for attribute in ("constants", "predicates", "functions", "actions"):
+        for attribute in ("constants", "predicates", "functions", "actions", "numeric_functions"):
             object.__setattr__(self, attribute, _frozen(getattr(self, attribute)))
         object.__setattr__(self, "types", _frozen(types))
         object.__setattr__(self, "_ancestors", _frozen(_ancestor_closure(types)))
 
     def ancestors(self, type_name: str) -> frozenset[str]:
-        """The type itself, all its transitive parents, and ``object``."""
+        """The type itself, all its transitive parents, and ``object``; of an ``either``
+        type (the type of an object of every member type), the members' ancestors."""
         try:
             return self._ancestors[type_name]
         except KeyError:
+            members = type_members(type_name)
+            if len(members) > 1:
+                return frozenset().union(*(self.ancestors(m) for m in members))
             raise PddlSemanticError(f"unknown type {type_name!r}") from None
 
     def is_subtype(self, type_name: str, parent: str) -> bool:
-        """True if ``type_name`` is ``parent`` or descends from it (reflexive)."""
-        return parent in self.ancestors(type_name)
+        """True if ``type_name`` is ``parent`` or descends from it (reflexive); for an
+        ``either`` parent, from one of its members."""
+        ancestors = self.ancestors(type_name)
+        return any(member in ancestors for member in type_members(parent))
 
     def is_function(self, name: str) -> bool:
         return name in self.functions
+
+    def derived_predicates(self) -> frozenset[str]:
+        """The predicates that axioms define."""
+        return frozenset(axiom.predicate for axiom in self.axioms)
+
+    def has_costs(self) -> bool:
+        """Whether some action has a cost effect."""
+        return any(action.cost is not None for action in self.actions.values())
 
 
 @dataclass(frozen=True, slots=True)
 class Problem:
     """A planning problem over ``domain``. ``objects`` maps the problem's own objects to
     their types; domain constants are not repeated there (see :meth:`all_objects`).
-    ``goal`` is None for a problem file without ``:goal`` (a world description)."""
+    ``goal`` is None for a problem file without ``:goal`` (a world description).
+    ``numbers`` holds the initial values of numeric fluents (``(= (road-length a b) 5)``
+    is ``Fact("road-length", ("a", "b")) -> 5``); they never change, but ``total-cost``.
+    ``metric`` is the fluent to minimise (only ``(total-cost)``), None without
+    ``:metric``: then every action costs 1, as in Fast Downward."""
 
     name: str
     domain: Domain
     objects: Mapping[str, str]
     init: State
     goal: Condition | None
+    numbers: Mapping[Fact, int] = field(default_factory=dict)
+    metric: FluentTerm | None = None
     _all_objects: Mapping[str, str] = field(init=False, repr=False, compare=False)
     _by_type: Mapping[str, frozenset[str]] = field(init=False, repr=False, compare=False)
+    _by_union: dict[str, frozenset[str]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "_by_union", {})
         object.__setattr__(self, "objects", _frozen(self.objects))
+        object.__setattr__(self, "numbers", MappingProxyType(dict(self.numbers)))
         everything = {**self.domain.constants, **self.objects}
         object.__setattr__(self, "_all_objects", _frozen(everything))
         by_type: dict[str, set[str]] = {name: set() for name in self.domain.types}
@@ -392,11 +389,19 @@ class Problem:
         return self._all_objects
 
     def objects_of_type(self, type_name: str) -> frozenset[str]:
-        """Objects (constants included) whose type is ``type_name`` or any subtype of it."""
+        """Objects (constants included) whose type is ``type_name`` or any subtype of it;
+        for an ``either`` type, of any of its members."""
         try:
             return self._by_type[type_name]
         except KeyError:
-            raise PddlSemanticError(f"unknown type {type_name!r}") from None
+            members = type_members(type_name)
+            if len(members) == 1:
+                raise PddlSemanticError(f"unknown type {type_name!r}") from None
+        union = self._by_union.get(type_name)
+        if union is None:
+            union = frozenset().union(*(self.objects_of_type(m) for m in members))
+            self._by_union[type_name] = union
+        return union
 
     def type_of(self, obj: str) -> str:
         try:
@@ -406,7 +411,7 @@ class Problem:
 
     def with_init(self, init: State) -> Problem:
         """The same problem from another initial state (e.g. the latest world model)."""
-        return Problem(self.name, self.domain, self.objects, init, self.goal)
+        return replace(self, init=init)
 
     def with_goal(self, goal: Condition | None) -> Problem:
-        return Problem(self.name, self.domain, self.objects, self.init, goal)
+        return replace(self, goal=goal)

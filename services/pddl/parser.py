@@ -1,49 +1,64 @@
 """Parsing PDDL domain and problem files into the typed model.
 
 Supported: ``:strips``, ``:typing`` (a type may be used before its declaration, may have
-several parents, and a parent that is never declared itself is a child of ``object``),
+several parents, and a parent that is never declared itself is a child of ``object``;
+``object`` may be listed among the types),
 ``:negative-preconditions``, ``:disjunctive-preconditions``, ``:equality``, quantified
 conditions, ``:conditional-effects`` and ``:object-fluents`` (``assign`` effects, ``=``
-tests, ``(= (f a) v)`` in ``:init``), and ``:constants``. Everything else raises
+tests, ``(= (f a) v)`` in ``:init``), ``:constants``, ``either`` types and
+``:action-costs`` (numeric functions, a top-level ``(increase (total-cost) N)`` or
+``(increase (total-cost) (f ?x))`` effect, numeric values in ``:init``,
+``(:metric minimize (total-cost))``) and ``:derived-predicates`` (stratified axioms of
+declared predicates, which no action changes and no ``:init`` lists). Everything else
+raises
 :class:`UnsupportedFeatureError`. Every error names ``file:line:column``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
-from typing import TypeVar
 
+from services.pddl.axioms import changed_predicates, stratify
+from services.pddl.declarations import (
+    axiom,
+    function_declarations,
+    predicate_declarations,
+    type_definitions,
+)
 from services.pddl.errors import (
     PddlSemanticError,
     PddlSyntaxError,
     UnsupportedFeatureError,
 )
 from services.pddl.formulas import (
+    action_effects,
     atom,
     condition,
-    effects,
     equality,
     expect_arity,
     expect_list,
     expect_symbol,
+    fluent_term,
+    number,
     parameters,
     typed_list,
 )
 from services.pddl.model import (
+    NUMBER,
     ROOT_TYPE,
+    TOTAL_COST,
     TRUE,
     Action,
     Condition,
+    Cost,
     Domain,
+    Effect,
     Equals,
     Fact,
     FluentTerm,
-    Function,
-    Predicate,
     Problem,
     State,
-    TypeDef,
 )
 from services.pddl.sexpr import Node, SList, Symbol, read
 from services.pddl.vocabulary import Vocabulary, known
@@ -60,14 +75,25 @@ SUPPORTED_REQUIREMENTS = frozenset(
         ":quantified-preconditions",
         ":conditional-effects",
         ":object-fluents",
+        ":action-costs",
+        ":derived-predicates",
         ":adl",
     }
 )
 _DOMAIN_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions")
-_UNSUPPORTED_SECTIONS = frozenset({":durative-action", ":derived", ":process", ":event"})
+_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
+_UNSUPPORTED_SECTIONS = frozenset(
+    {
+        ":durative-action",
+        ":process",
+        ":event",
+        ":constraints",
+        ":length",
+    }
+)
+"""Sections of PDDL 1.2-3.1 (and PDDL+) that are valid but not handled: refused by name."""
 
-_Declaration = TypeVar("_Declaration", Predicate, Function)
-_ValueType = TypeVar("_ValueType", Symbol | None, None)
+_DIRECTIONS = frozenset({"minimize", "maximize"})
 
 
 def load_domain(path: str | Path) -> Domain:
@@ -103,19 +129,19 @@ def _definition(text: str, filename: str, kind: str) -> tuple[Symbol, list[SList
 
 
 def _single_sections(
-    sections: list[SList], allowed: tuple[str, ...], repeatable: str | None = None
+    sections: list[SList], allowed: tuple[str, ...], repeatable: tuple[str, ...] = ()
 ) -> tuple[dict[str, SList], list[SList]]:
     """Split sections into the once-only ones (by keyword) and the repeatable ones."""
     single: dict[str, SList] = {}
     repeated: list[SList] = []
     for section in sections:
         keyword = section.head()
-        if keyword == repeatable:
+        if keyword in repeatable:
             repeated.append(section)
         elif keyword in _UNSUPPORTED_SECTIONS:
             raise UnsupportedFeatureError(f"section {keyword!r} is not supported", section.location)
         elif keyword not in allowed:
-            expected = ", ".join((*allowed, *([repeatable] if repeatable else [])))
+            expected = ", ".join((*allowed, *repeatable))
             raise PddlSyntaxError(
                 f"unknown section {keyword!r} (expected one of {expected})", section.location
             )
@@ -172,136 +198,51 @@ def _typed_objects(
 
 def parse_domain(text: str, filename: str = "<string>") -> Domain:
     name, sections = _definition(text, filename, "domain")
-    single, action_nodes = _single_sections(sections, _DOMAIN_SECTIONS, ":action")
+    single, repeated = _single_sections(sections, _DOMAIN_SECTIONS, (":action", ":derived"))
+    action_nodes = [node for node in repeated if node.head() == ":action"]
     requirements = _requirements(single.get(":requirements"))
-    types = _types(single.get(":types"))
+    types = type_definitions(single.get(":types"))
     try:
         bare = Domain(name.text, requirements, types, {}, {}, {}, {})
     except PddlSemanticError as error:
         raise PddlSemanticError(error.message, single[":types"].location) from None
     constants = _typed_objects(single.get(":constants"), Vocabulary(bare, {}), "in :constants", {})
     vocabulary = Vocabulary(bare, constants)
-    predicates = _declarations(
-        _predicate_entries(single.get(":predicates")), vocabulary, _declared_predicate, "predicate"
-    )
-    functions = _declarations(
-        _function_entries(single.get(":functions")), vocabulary, _function, "function"
-    )
-    for clash in predicates.keys() & functions.keys():
+    predicates = predicate_declarations(single.get(":predicates"), vocabulary)
+    every_function = function_declarations(single.get(":functions"), vocabulary)
+    functions = {n: f for n, f in every_function.items() if f.value_type != NUMBER}
+    numeric = {n: f for n, f in every_function.items() if f.value_type == NUMBER}
+    for clash in predicates.keys() & every_function.keys():
         raise PddlSemanticError(
             f"{clash!r} is declared both as a predicate and as a function",
             single[":functions"].location,
         )
-    signature = Domain(name.text, requirements, types, constants, predicates, functions, {})
+    signature = Domain(
+        name.text, requirements, types, constants, predicates, functions, {}, numeric
+    )
     vocabulary = Vocabulary(signature, constants)
+    axiom_nodes = [node for node in repeated if node.head() == ":derived"]
+    axioms = tuple(axiom(node, vocabulary) for node in axiom_nodes)
+    if axiom_nodes:
+        try:
+            stratify(axioms)
+        except PddlSemanticError as error:
+            raise PddlSemanticError(error.message, axiom_nodes[0].location) from None
+    derived = {axiom.predicate for axiom in axioms}
     actions: dict[str, Action] = {}
     for node in action_nodes:
         action = _action(node, vocabulary)
         if action.name in actions:
             raise PddlSemanticError(f"duplicate action {action.name!r}", node.items[1].location)
+        for changed in changed_predicates(action.effects) & derived:
+            raise PddlSemanticError(
+                f"action {action.name!r} changes the derived predicate {changed!r}",
+                node.items[1].location,
+            )
         actions[action.name] = action
-    return Domain(name.text, requirements, types, constants, predicates, functions, actions)
-
-
-def _types(section: SList | None) -> dict[str, TypeDef]:
-    """Collect every ``child - parent`` group; parents accumulate over groups in source
-    order, and ``object`` is dropped as a parent when a type has a more specific one."""
-    parents: dict[str, list[str]] = {}
-    if section is None:
-        return {}
-    for child, parent in typed_list(section.items[1:], "a type name"):
-        if child.text == ROOT_TYPE:
-            raise PddlSemanticError("type 'object' cannot have a parent", child.location)
-        entry = parents.setdefault(child.text, [])
-        parent_name = parent.text if parent else ROOT_TYPE
-        if parent_name not in entry:
-            entry.append(parent_name)
-        if parent_name != ROOT_TYPE:
-            parents.setdefault(parent_name, [])
-    result = {}
-    for type_name, entry in parents.items():
-        specific = [p for p in entry if p != ROOT_TYPE]
-        result[type_name] = TypeDef(type_name, tuple(specific or [ROOT_TYPE]))
-    return result
-
-
-def _predicate(node: SList, vocabulary: Vocabulary, where: str) -> Predicate:
-    name = expect_symbol(node.items[0], "a predicate name") if node.items else None
-    if name is None:
-        raise PddlSyntaxError("empty predicate declaration '()'", node.location)
-    return Predicate(name.text, parameters(SList(node.items[1:], node.location), vocabulary, where))
-
-
-def _declarations(
-    entries: Sequence[tuple[SList, _ValueType]],
-    vocabulary: Vocabulary,
-    declare: Callable[[SList, _ValueType, Vocabulary, str], _Declaration],
-    kind: str,
-) -> dict[str, _Declaration]:
-    """Predicate or function declarations by name, each entry a declaration's node and
-    its value type (functions only); a name may be declared once."""
-    result: dict[str, _Declaration] = {}
-    for node, value_type in entries:
-        where = f"in the declaration of {kind} {node.head()!r}"
-        declaration = declare(node, value_type, vocabulary, where)
-        if declaration.name in result:
-            raise PddlSemanticError(f"duplicate {kind} {declaration.name!r}", node.location)
-        result[declaration.name] = declaration
-    return result
-
-
-def _predicate_entries(section: SList | None) -> list[tuple[SList, None]]:
-    if section is None:
-        return []
-    return [(expect_list(node, "a predicate declaration"), None) for node in section.items[1:]]
-
-
-def _declared_predicate(node: SList, _: None, vocabulary: Vocabulary, where: str) -> Predicate:
-    return _predicate(node, vocabulary, where)
-
-
-def _function_entries(section: SList | None) -> list[tuple[SList, Symbol | None]]:
-    """Function heads, each with the type of the ``- type`` group it precedes (like a
-    typed list; None after the last group)."""
-    if section is None:
-        return []
-    items = section.items[1:]
-    entries: list[tuple[SList, Symbol | None]] = []
-    pending: list[SList] = []
-    index = 0
-    while index < len(items):
-        node = items[index]
-        if isinstance(node, Symbol) and node.text == "-":
-            if index + 1 >= len(items) or not pending:
-                raise PddlSyntaxError(
-                    "'-' must follow function declarations and precede a type", node.location
-                )
-            value_type = items[index + 1]
-            if isinstance(value_type, SList):
-                raise UnsupportedFeatureError(
-                    "'either' types are not supported", value_type.location
-                )
-            entries.extend((p, value_type) for p in pending)
-            pending = []
-            index += 2
-            continue
-        pending.append(expect_list(node, "a function declaration"))
-        index += 1
-    entries.extend((p, None) for p in pending)
-    return entries
-
-
-def _function(
-    node: SList, value_type: Symbol | None, vocabulary: Vocabulary, where: str
-) -> Function:
-    predicate = _predicate(node, vocabulary, where)
-    if value_type is None or value_type.text == "number":
-        raise UnsupportedFeatureError(
-            f"numeric function {predicate.name!r} is not supported (declare '- TYPE')",
-            (value_type or node).location,
-        )
-    vocabulary.check_type(value_type.text, where, value_type.location)
-    return Function(predicate.name, predicate.params, value_type.text)
+    return Domain(
+        name.text, requirements, types, constants, predicates, functions, actions, numeric, axioms
+    )
 
 
 def _action(node: SList, vocabulary: Vocabulary) -> Action:
@@ -325,10 +266,11 @@ def _action(node: SList, vocabulary: Vocabulary) -> Action:
     precondition = TRUE
     if ":precondition" in fields:
         precondition = condition(fields[":precondition"], vocabulary, scope, where)
-    action_effects = (
-        effects(fields[":effect"], vocabulary, scope, where) if ":effect" in fields else ()
-    )
-    return Action(name.text, params, precondition, action_effects)
+    changes: tuple[Effect, ...] = ()
+    cost: Cost | None = None
+    if ":effect" in fields:
+        changes, cost = action_effects(fields[":effect"], vocabulary, scope, where)
+    return Action(name.text, params, precondition, changes, cost)
 
 
 # --- problem ----------------------------------------------------------------------------
@@ -340,9 +282,7 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
     ``:requirements`` in a problem is checked but not kept (the domain's count).
     """
     name, sections = _definition(text, filename, "problem")
-    single, _ = _single_sections(
-        sections, (":domain", ":requirements", ":objects", ":init", ":goal")
-    )
+    single, _ = _single_sections(sections, _PROBLEM_SECTIONS)
     _requirements(single.get(":requirements"))
     domain_section = single.get(":domain")
     if domain_section is None:
@@ -357,23 +297,65 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
         single.get(":objects"), Vocabulary(domain, {}), "in :objects", dict(domain.constants)
     )
     vocabulary = Vocabulary(domain, {**domain.constants, **objects})
-    init = _init(single.get(":init"), vocabulary)
+    init, numbers = _init(single.get(":init"), vocabulary)
+    for fact in init:
+        if fact.predicate in domain.derived_predicates():
+            raise PddlSemanticError(
+                f"derived atom {fact} in :init (axioms decide it)", single[":init"].location
+            )
     goal = None
     if ":goal" in single:
         expect_arity(single[":goal"], 1, "argument")
         goal = condition(single[":goal"].items[1], vocabulary, {}, "in the goal")
-    return Problem(name.text, domain, objects, init, goal)
+    metric = _metric(single[":metric"], vocabulary) if ":metric" in single else None
+    return Problem(name.text, domain, objects, init, goal, numbers, metric)
 
 
-def _init(section: SList | None, vocabulary: Vocabulary) -> State:
-    """Ground atoms and ``(= (f a...) v)``; a fluent may be given one value only."""
+def _metric(section: SList, vocabulary: Vocabulary) -> FluentTerm:
+    """``(:metric minimize (total-cost))``, the only metric Fast Downward optimises."""
+    items = section.items[1:]
+    if not items or not isinstance(items[0], Symbol) or items[0].text not in _DIRECTIONS:
+        raise PddlSyntaxError("expected '(:metric minimize EXPRESSION)'", section.location)
+    if len(items) != 2:
+        raise PddlSyntaxError("':metric' takes a direction and an expression", section.location)
+    expression = items[1]
+    if (
+        items[0].text != "minimize"
+        or not isinstance(expression, SList)
+        or expression.head() != TOTAL_COST
+        or len(expression.items) != 1
+    ):
+        raise UnsupportedFeatureError(
+            "only the metric '(:metric minimize (total-cost))' is supported", section.location
+        )
+    return fluent_term(expression, vocabulary, {}, "in :metric", numeric=True)
+
+
+def _init(section: SList | None, vocabulary: Vocabulary) -> tuple[State, dict[Fact, int]]:
+    """Ground atoms and ``(= (f a...) v)``, and the values of numeric fluents
+    ``(= (f a...) N)``; a fluent may be given one value only."""
     if section is None:
-        return State()
+        return State(), {}
     facts: list[Fact] = []
     values: dict[tuple[str, tuple[str, ...]], str] = {}
+    numbers: dict[Fact, int] = {}
     for node in section.items[1:]:
         node = expect_list(node, "an initial fact")
-        if node.head() == "=":
+        if _is_numeric_value(node, vocabulary):
+            fluent = fluent_term(
+                expect_list(node.items[1], "a function term"), vocabulary, {}, "in :init",
+                numeric=True,
+            )  # fmt: skip
+            numeric = Fact(fluent.function, fluent.args)
+            amount = number(expect_symbol(node.items[2], "a number"), "in :init")
+            if numbers.get(numeric, amount) != amount:
+                raise PddlSemanticError(
+                    f"fluent {numeric} is given two values in :init "
+                    f"({numbers[numeric]} and {amount})",
+                    node.location,
+                )
+            numbers[numeric] = amount
+        elif node.head() == "=":
             match equality(node, vocabulary, {}, "in :init"):
                 case Equals(FluentTerm() as fluent, str() as value):
                     pass
@@ -395,7 +377,14 @@ def _init(section: SList | None, vocabulary: Vocabulary) -> State:
         else:
             initial = atom(node, vocabulary, {}, "in :init")
             facts.append(Fact(initial.predicate, initial.args))
-    return State(facts)
+    return State(facts), numbers
+
+
+def _is_numeric_value(node: SList, vocabulary: Vocabulary) -> bool:
+    """Whether ``node`` is ``(= (f ...) N)`` for a numeric function ``f``."""
+    if node.head() != "=" or len(node.items) != 3 or not isinstance(node.items[1], SList):
+        return False
+    return node.items[1].head() in vocabulary.domain.numeric_functions
 
 
 # --- a condition on its own -------------------------------------------------------------

@@ -11,7 +11,25 @@ from pathlib import Path
 
 from fast_downward.translate import instantiate, normalize, options, pddl_parser
 
-from services.pddl import CompiledTask, Fact
+from services.pddl import TRUE, CompiledTask, Fact, Problem, compile_task, relaxed_reachability
+from services.pddl.relaxation import changed_names
+
+
+def check_against_translator(problem: Problem) -> None:
+    """Our relaxed reachability has Fast Downward's atoms (of the names some effect
+    changes) and, per action, its relaxed-applicable instances and candidates."""
+    domain = problem.domain
+    reach = relaxed_reachability(problem)
+    theirs, instances = explore(compile_task(domain, problem, goal=TRUE))
+    changing = changed_names(domain)
+    ours = {f for f in reach.facts() if f.predicate in changing}
+    assert ours == {f for f in theirs if f.predicate in changing}
+    for name, action in domain.actions.items():
+        expected = instances.get(name, set())
+        free = [None] * len(action.params)
+        assert reach.instance_count(name, free) == len(expected), name
+        for index in range(len(action.params)):
+            assert reach.candidates(name, index, free) == {a[index] for a in expected}, name
 
 
 def explore(task: CompiledTask) -> tuple[set[Fact], dict[str, set[tuple[str, ...]]]]:
@@ -30,9 +48,9 @@ def explore(task: CompiledTask) -> tuple[set[Fact], dict[str, set[tuple[str, ...
             parsed = pddl_parser.open(str(domain_file), str(problem_file))
             gc.collect()
             normalize.normalize(parsed)
-            _, _, actions, _, _, _ = instantiate.explore(parsed)
+            _, _, actions, _, axioms, _ = instantiate.explore(parsed)
     initial = {Fact(a.predicate, tuple(a.args)) for a in parsed.init if hasattr(a, "predicate")}
-    facts = _closure(initial, actions)
+    facts = _closure(initial, actions, axioms)
     instances: dict[str, set[tuple[str, ...]]] = {}
     for action in actions:
         if _fact_set(action.precondition) <= facts:
@@ -45,10 +63,10 @@ def _fact_set(literals) -> set[Fact]:
     return {Fact(c.predicate, tuple(c.args)) for c in literals if not c.negated}
 
 
-def _closure(initial: set[Fact], actions) -> set[Fact]:
-    """The relaxed closure of ``initial`` under the ground actions: the translator's
-    model over-approximates (it ignores inequalities), so its ground actions are
-    re-chained from the initial state, ignoring negative conditions as we do."""
+def _closure(initial: set[Fact], actions, axioms) -> set[Fact]:
+    """The relaxed closure of ``initial`` under the ground actions and axioms: the
+    translator's model over-approximates (it ignores inequalities), so its ground actions
+    are re-chained from the initial state, ignoring negative conditions as we do."""
     facts = set(initial)
     while True:
         new = {
@@ -57,6 +75,11 @@ def _closure(initial: set[Fact], actions) -> set[Fact]:
             if _fact_set(action.precondition) <= facts
             for conditions, atom in action.add_effects
             if _fact_set(conditions) <= facts
+        }
+        new |= {
+            Fact(axiom.effect.predicate, tuple(axiom.effect.args))
+            for axiom in axioms
+            if not axiom.effect.negated and _fact_set(axiom.condition) <= facts
         }
         if new <= facts:
             return facts
