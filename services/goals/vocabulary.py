@@ -53,7 +53,7 @@ import msgspec
 
 from schemas.goals import CONTROL_KEY_PREFIX, CONTROL_KEYS
 from services.goals.errors import VocabularyError
-from services.pddl.model import Domain
+from services.pddl.model import Domain, type_members
 from services.runtime.config import ConfigError, convert_config, load_toml
 
 Positive = Annotated[float, msgspec.Meta(gt=0)]
@@ -181,8 +181,9 @@ class Vocabulary:
         return name in self.objects or self.type_is_named(domain, declared_type)
 
     def type_is_named(self, domain: Domain, declared_type: str) -> bool:
-        """Whether objects of ``declared_type`` without words of their own are named."""
-        frontier = [declared_type]
+        """Whether objects of ``declared_type`` without words of their own are named (of an
+        ``either`` type: as its members say, the first member that says first)."""
+        frontier = sorted(type_members(declared_type))
         seen: set[str] = set()
         while frontier:
             for type_name in frontier:

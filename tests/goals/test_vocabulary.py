@@ -97,3 +97,15 @@ def test_defaults_without_a_file(domain: Domain) -> None:
     assert vocabulary.phrase("position", 1, 2, True) == "that is the position of {0}"
     assert default_phrase("arm empty", 0, 1, False) == "that is arm empty"
     assert default_phrase("connected", 1, 2, False) == "that {0} connected"
+
+
+def test_an_object_of_an_either_type_is_named_as_its_member_types_say() -> None:
+    from services.pddl import parse_domain
+
+    domain = parse_domain(
+        "(define (domain d) (:types cup vase)"
+        " (:constants thing - (either cup vase)) (:predicates (p ?x - cup)))"
+    )
+    vocabulary = Vocabulary.from_mapping({"types": {"vase": {"named": False}}}, "<v>", domain)
+    assert not vocabulary.type_is_named(domain, "(either cup vase)")
+    assert Vocabulary.default().type_is_named(domain, "(either cup vase)")
