@@ -63,15 +63,15 @@ Ground semantics (``services.pddl.semantics``)
 
 Planning (``services.pddl.compile``, ``services.pddl.fast_downward``)
     ``compile_task(domain, problem, goal=None, extra_facts=(), extra_predicates=())
-    -> CompiledTask`` (``domain_text``, ``problem_text``, ``decode(line) -> PlanStep``);
+    -> CompiledTask`` (``domain_text``, ``problem_text``, ``decode(line) -> GroundStep``);
     ``run_fast_downward(task, search=DEFAULT_SEARCH, time_limit_s=60.0,
     memory_limit_mb=4096) -> PlanResult`` (``outcome: PlanOutcome``, the wire's
-    ``schemas.plans.PlanOutcome``; ``steps: tuple[PlanStep(action, args), ...]``,
+    ``schemas.plans.PlanOutcome``; ``steps: tuple[GroundStep(action, args), ...]``,
     ``cost`` as Fast Downward reports it, ``exit_code``, ``output_tail``, ``reason``); ``FastDownward().run(...)``
     the same with ``stop()`` for a service that must end its searches when it stops.
 """
 
-from services.pddl.compile import CompiledTask, PlanStep, compile_task
+from services.pddl.compile import CompiledTask, GroundStep, compile_task
 from services.pddl.errors import (
     Location,
     PddlError,
@@ -144,6 +144,7 @@ __all__ = [
     "Forall",
     "ForallEffect",
     "Function",
+    "GroundStep",
     "Imply",
     "Location",
     "Not",
@@ -154,7 +155,6 @@ __all__ = [
     "PddlSyntaxError",
     "PlanOutcome",
     "PlanResult",
-    "PlanStep",
     "PlannerSetupError",
     "Predicate",
     "Problem",

@@ -63,7 +63,7 @@ _OLD_VALUE = "?old"
 
 
 @dataclass(frozen=True, slots=True)
-class PlanStep:
+class GroundStep:
     """One ground action of a plan, in the original domain's names."""
 
     action: str
@@ -79,7 +79,7 @@ class CompiledTask:
     domain_text: str
     problem_text: str
 
-    def decode(self, line: str) -> PlanStep:
+    def decode(self, line: str) -> GroundStep:
         """A plan-file line ``(grasp omnirob cup01 shelf02)`` as a checked step."""
         words = line.strip().strip("()").lower().split()
         if not words:
@@ -87,7 +87,7 @@ class CompiledTask:
         action = self.domain.actions.get(words[0])
         if action is None or len(words) - 1 != len(action.params):
             raise PddlSemanticError(f"plan step {line!r} matches no action of the domain")
-        return PlanStep(words[0], tuple(words[1:]))
+        return GroundStep(words[0], tuple(words[1:]))
 
 
 def compile_task(

@@ -45,7 +45,7 @@ from pathlib import Path
 from typing import IO
 
 from schemas.plans import PlanOutcome as PlanOutcome  # re-exported: the one outcome type
-from services.pddl.compile import CompiledTask, PlanStep
+from services.pddl.compile import CompiledTask, GroundStep
 from services.pddl.errors import PddlError, PlannerSetupError
 
 DEFAULT_SEARCH = ("--search", "astar(hmax())")
@@ -73,7 +73,7 @@ class PlanResult:
     ``reason`` says in words why there is no plan."""
 
     outcome: PlanOutcome
-    steps: tuple[PlanStep, ...] = ()
+    steps: tuple[GroundStep, ...] = ()
     cost: int | None = None
     exit_code: int | None = None
     output_tail: str = ""
@@ -279,7 +279,7 @@ def _kill_group(group: int) -> None:
         os.killpg(group, signal.SIGKILL)
 
 
-def parse_plan(text: str, task: CompiledTask) -> tuple[tuple[PlanStep, ...], int]:
+def parse_plan(text: str, task: CompiledTask) -> tuple[tuple[GroundStep, ...], int]:
     """Steps of a plan file, and its cost (from the ``; cost = N`` line, or the number
     of steps if the line is missing)."""
     steps = []

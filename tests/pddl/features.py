@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from services.pddl import PlanStep, Problem, State, load_domain, load_problem
+from services.pddl import GroundStep, Problem, State, load_domain, load_problem
 from services.pddl.semantics import holds, successor
 from tests.pddl.conftest import DATA
 
@@ -19,7 +19,7 @@ def load(name: str) -> Problem:
     return load_problem(FEATURES / f"{name}-problem.pddl", domain)
 
 
-def replay(problem: Problem, steps: Iterable[PlanStep]) -> State:
+def replay(problem: Problem, steps: Iterable[GroundStep]) -> State:
     """The state after the steps from the initial state; each must be applicable."""
     state = problem.init
     for step in steps:
@@ -27,6 +27,6 @@ def replay(problem: Problem, steps: Iterable[PlanStep]) -> State:
     return state
 
 
-def reaches_goal(problem: Problem, steps: Iterable[PlanStep]) -> bool:
+def reaches_goal(problem: Problem, steps: Iterable[GroundStep]) -> bool:
     assert problem.goal is not None
     return holds(problem.goal, replay(problem, steps), problem)

@@ -9,10 +9,10 @@ from services.pddl import (
     Exists,
     Fact,
     FluentTerm,
+    GroundStep,
     Parameter,
     PddlSemanticError,
     PlanOutcome,
-    PlanStep,
     compile_task,
     load_problem,
     run_fast_downward,
@@ -38,9 +38,9 @@ def test_plan_maps_back_to_original_names(domains):
     problem = load_problem(DATA / "fetch-problem.pddl", domains["fetch"])
     result = run_fast_downward(compile_task(domains["fetch"], problem))
     assert result.steps == (
-        PlanStep("grasp", ("omnirob", "cup01", "shelf02")),
-        PlanStep("approach", ("omnirob", "table01")),
-        PlanStep("drop", ("omnirob", "cup01", "table01")),
+        GroundStep("grasp", ("omnirob", "cup01", "shelf02")),
+        GroundStep("approach", ("omnirob", "table01")),
+        GroundStep("drop", ("omnirob", "cup01", "table01")),
     )
 
 
@@ -61,7 +61,7 @@ def test_goal_with_helper_choice_set(domains):
     extra += [Fact("choice1", ("table01",))]
     result = run_fast_downward(compile_task(domains["fetch"], problem, goal, extra))
     assert result.outcome is PlanOutcome.SOLVED
-    assert result.steps[0] == PlanStep("grasp", ("omnirob", "cup01", "shelf02"))
+    assert result.steps[0] == GroundStep("grasp", ("omnirob", "cup01", "shelf02"))
     assert result.cost == 3
 
 
