@@ -40,6 +40,8 @@ COMMANDS: tuple[str, ...] = (
     "disturb",
     "replay",
     "session",
+    "tui",
+    "ui",
 )
 PACKAGE = "refplan"
 

@@ -41,8 +41,10 @@ from schemas.health import HEALTH
 from schemas.perception import PERCEPTION_OBJECTS, ObjectObservations
 from schemas.world import KB_DELTA, KB_QUERY, StateQuery, WorldDelta, WorldState
 from services.cli.client import DOMAINS, CommandError, load_world_domain, request
+from services.cli.exits import EXIT_USAGE
 from services.cli.menu_prompt import ChoiceRefused
 from services.cli.session import RemoteSession
+from services.goals.errors import VocabularyError
 from services.goals.vocabulary import Vocabulary
 from services.runtime.bus import Bus, Declaration, RequestError
 from services.ui.model import LiveModel
@@ -60,7 +62,10 @@ def world_words(
     world: WorldState = request(bus, KB_QUERY, StateQuery(), "kb", timeout_s)
     functions = set(load_world_domain(world.domain, domain).functions)
     path = vocabulary or DOMAINS / world.domain / "vocabulary.toml"
-    words = Vocabulary.load(path) if vocabulary or path.exists() else Vocabulary.default()
+    try:
+        words = Vocabulary.load(path) if vocabulary or path.exists() else Vocabulary.default()
+    except VocabularyError as error:
+        raise CommandError(str(error), EXIT_USAGE) from None
     return WorldWords(words, functions, world.objects), world
 
 

@@ -153,7 +153,7 @@ class LiveModel:
             if delta.revision <= self.revision:
                 return  # the same delta again (a latched sample fetched twice)
             self.revision = delta.revision
-            self.changes.append(self.words.delta_text(delta))
+            self.changes.extend(self.words.delta_lines(delta))
         self._changed("changes")
 
     # --- the executor --------------------------------------------------------------------

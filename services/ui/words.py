@@ -73,10 +73,10 @@ class WorldWords:
             sentences.append(f"{self._subject(fact)} is no longer {self.fact(fact)}")
         return sentences or ["nothing changed"]
 
-    def delta_text(self, delta: WorldDelta) -> str:
-        """`revision 4 (perception): the cup is now on the right shelf`."""
-        cause = delta.cause.value + (", expected" if delta.expected else "")
-        return f"revision {delta.revision} ({cause}): " + "; ".join(self.delta(delta))
+    def delta_lines(self, delta: WorldDelta) -> list[str]:
+        """`r4 update: the cup is now on the right shelf` (the revision, the cause), one
+        line per sentence."""
+        return [f"r{delta.revision} {delta.cause.value}: {s}" for s in self.delta(delta)]
 
     def _slot(self, fact: Fact) -> tuple[str, tuple[str, ...]]:
         """What a fluent's fact assigns: the symbol and the arguments before the value."""

@@ -27,7 +27,7 @@ LIBRARIES: dict[str, frozenset[str]] = {
 PROCESSES = frozenset(
     {"kb", "goals", "planner", "executor", "skills", "recorder", "supervisor", "sim", "perception"}
 )
-TOOLS = frozenset({"cli", "bench", "replay"})
+TOOLS = frozenset({"cli", "bench", "replay", "ui"})
 
 
 def imported_modules(path: Path) -> set[str]:
