@@ -36,3 +36,32 @@ def fetch_stack(tmp_path: Path) -> Iterator[Up]:
         yield up
     finally:
         up.close()
+
+
+def scenario_stack(tmp_path: Path, problem: Path, step_period_s: float = 0.01) -> Path:
+    """The shipped closed-loop stack on another problem of the household domain (every
+    service's `fetch-cup.pddl` replaced), with no disturbances."""
+    stack = closed_loop_stack(tmp_path, "", step_period_s)
+    text = stack.read_text().replace(
+        "{root}/domains/household/problems/fetch-cup.pddl", str(problem)
+    )
+    assert str(problem) in text, "the shipped stack no longer names fetch-cup.pddl"
+    stack.write_text(text)
+    return stack
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[object]:
+    """Debian's chromium, headless, driven by Playwright (./bootstrap installs it)."""
+    from playwright.sync_api import sync_playwright
+
+    from tests.ui.browser import CHROMIUM, CHROMIUM_FLAGS
+
+    if not CHROMIUM.exists():
+        pytest.fail(f"no {CHROMIUM}: ./bootstrap installs Debian's chromium for these tests")
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_FLAGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
