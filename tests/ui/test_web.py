@@ -43,13 +43,14 @@ def open_page(browser: Browser, url: str) -> Page:
 
 
 def submit(page: Page) -> str:
-    """Click submit; the goal id the page reports."""
+    """Click submit; the id of the goal the page then reports submitted."""
+    notices = page.locator("#notices li", has_text=SUBMITTED)
+    before = set(SUBMITTED.findall(" ".join(notices.all_inner_texts())))
     page.locator("#submit").click()
-    notice = page.locator("#notices li", has_text=SUBMITTED).first
-    expect(notice).to_be_visible()
-    match = SUBMITTED.search(notice.inner_text())
-    assert match
-    return match.group(1)
+    expect(page.locator("#goal")).to_have_text("what should the robot do?")  # a fresh menu
+    new = set(SUBMITTED.findall(" ".join(notices.all_inner_texts()))) - before
+    assert len(new) == 1, notices.all_inner_texts()
+    return new.pop()
 
 
 def objects_of(goal: dict[str, Any]) -> tuple[str, list[list[str]]]:
