@@ -110,7 +110,10 @@ class LiveSession:
         for service in WATCHED:
             self.bus.watch_tokens(self.bus.key(HEALTH, service), self._on_token)
         with self._requests:
-            self._open("")
+            try:
+                self._open("")
+            except CommandError as error:  # shown; the menu opens once goals is up
+                self.model.notice("error", f"{error}: the menu opens when it is up")
         router = getattr(self.bus, "router", "")
         model.set_status(f"connected to {router}" if router else "connected")
 
@@ -133,8 +136,16 @@ class LiveSession:
         service = key.rsplit("/", 1)[-1]
         was = self._alive.get(service)
         self._alive[service] = alive
-        if was is None or was == alive or self._closed:
+        if self._closed:
+            return
+        if service == "goals" and alive and self._session is None:
+            self._reopen_soon("the goals service is up: the menu was opened", only_if_none=True)
+        if was is None or was == alive:
             return  # the first report of a token says what was already there
+        gone = sorted(name for name, up in self._alive.items() if not up)
+        router = getattr(self.bus, "router", "")
+        where = f"connected to {router}" if router else "connected"
+        self.model.set_status(where + (f"; not answering: {', '.join(gone)}" if gone else ""))
         if not alive:
             run = self.model.run
             if service == "executor" and run is not None and not run.finished:
@@ -147,15 +158,20 @@ class LiveSession:
                 self.model.notice("error", f"the {service} service went away")
             return
         self.model.notice("info", f"the {service} service is back")
-        if service == "goals":  # its sessions died with it: a new one, off the bus thread
-            threading.Thread(target=self._reopen, daemon=True).start()
+        if service == "goals" and self._session is not None:  # its sessions died with it
+            self._reopen_soon("the goals service restarted: a new menu was opened")
 
-    def _reopen(self) -> None:
+    def _reopen_soon(self, why: str, only_if_none: bool = False) -> None:
+        """A new session, off the bus's thread (a request waits for its reply); with
+        `only_if_none`, unless one was opened meanwhile."""
+        threading.Thread(target=self._reopen, args=(why, only_if_none), daemon=True).start()
+
+    def _reopen(self, why: str, only_if_none: bool) -> None:
         with self._requests:
-            if self._closed:
+            if self._closed or (only_if_none and self._session is not None):
                 return
             try:
-                self._open("the goals service restarted: a new menu was opened")
+                self._open(why)
             except CommandError as error:
                 self.model.notice("error", str(error))
 

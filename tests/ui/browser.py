@@ -85,7 +85,8 @@ class ExecutorRequests:
             return [
                 e.request["goal"]
                 for e in self.exchanges
-                if isinstance(e.request, dict) and e.request.get("goal_id") == goal_id
+                if isinstance(e.request, dict)
+                and e.request.get("goal_id") == goal_id
                 and "goal" in e.request
             ]
 

@@ -6,6 +6,7 @@ artifacts folder (git-ignored)."""
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 import urllib.error
@@ -13,9 +14,15 @@ import urllib.request
 from pathlib import Path
 from typing import Any
 
+import cv2
+import numpy as np
 import pytest
 from playwright.sync_api import Browser, Page, expect
 
+from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CameraInfo, CompressedImage, Pose, Time
+from schemas.perception import PERCEPTION_OBJECTS, ObjectObservation, ObjectObservations
+from services.runtime.zenoh_bus import ZenohBus
+from tests.cli.processes import Services
 from tests.support.up import Up
 from tests.support.waiting import wait_for
 from tests.ui.browser import (
@@ -35,10 +42,14 @@ SCENARIOS = REPO / "domains" / "household" / "scenarios"
 SUBMITTED = re.compile(r"(ui-[0-9a-f]{8}) submitted")
 
 
-def open_page(browser: Browser, url: str) -> Page:
+def open_page(browser: Browser, url: str, menu: bool = True) -> Page:
+    """A new browser (context) on the page, once it shows the first state pushed."""
     page = browser.new_context(viewport=VIEWPORT).new_page()  # type: ignore[arg-type]
     page.goto(url)
-    page.wait_for_selector("#menu[data-seq]")
+    if menu:
+        page.wait_for_selector("#menu[data-seq]")
+    else:
+        expect(page.locator("#status")).to_contain_text("connected")
     return page
 
 
@@ -178,8 +189,9 @@ def test_user_study_goal_formulated_by_clicking_reaches_the_executor_exactly(
                 goal_id = submit(page)
                 reached(page, goal_id)
                 page.screenshot(path=str(artifacts / f"web-{scenario}-{number}.png"))
-                wait_for(lambda: executor.submitted(goal_id), 5, "the executor's record")
-                assert [objects_of(g) for g in executor.submitted(goal_id)] == [intended]
+                recorded = functools.partial(executor.submitted, goal_id)
+                wait_for(recorded, 5, "the executor's record")
+                assert [objects_of(g) for g in recorded()] == [intended]
     finally:
         up.close()
 
@@ -226,6 +238,13 @@ def test_bad_input_is_answered_on_the_page(
             assert post(url + "api/nothing", b"{}")[0] == 404
 
             click_entries(page, ["drop", "the dining table"])  # the page still works
+            cancelled = submit(page)
+            expect(page.locator(".step.running")).to_have_count(1, timeout=20_000)
+            page.locator("#cancel").click()
+            expect(page.locator(".goal-status")).to_have_text(f"{cancelled}: cancelled")
+            expect(page.locator("#cancel")).to_be_disabled()
+
+            click_entries(page, ["drop", "the dining table"])
             goal_id = submit(page)
             expect(page.locator(".step.running")).to_have_count(1, timeout=20_000)
             up.process.terminate()  # the whole system stops mid-run
@@ -236,7 +255,57 @@ def test_bad_input_is_answered_on_the_page(
             wait_for(lambda: not [p for p in up.children() if p.is_running()], 20, "the end")
             entry(page, "drop").click()
             expect(page.locator("#notices")).to_contain_text("no goals service answered")
+            expect(page.locator("#status")).to_contain_text("not answering: executor, goals")
             expect(page.locator("body")).not_to_contain_text("Traceback")
             page.screenshot(path=str(artifacts / "web-system-stopped.png"), full_page=True)
     finally:
         up.close()
+
+
+def test_camera_frames_show_with_the_detected_markers_outlined(
+    router: ZenohBus, tmp_path: Path, browser: Browser, artifacts: Path
+) -> None:
+    """The test stands in for the simulation's camera and for perception (a test double
+    publishing their messages); the kb is the real one."""
+    services = Services(router, tmp_path)
+    try:
+        services.start("kb")
+        with ui_server(services.env) as url:
+            page = open_page(browser, url, menu=False)  # no goals service here
+            expect(page.locator("#goal")).to_have_text("no menu: is the goals service running?")
+            info = CameraInfo(
+                frame_id="front", width=640, height=480,
+                k=(500.0, 0.0, 320.0, 0.0, 500.0, 240.0, 0.0, 0.0, 1.0),
+                world_from_camera=Pose(position=(0.0, 0.0, 0.0)),
+            )  # fmt: skip
+            picture = np.full((480, 640, 3), (40, 90, 160), np.uint8)
+            ok, jpeg = cv2.imencode(".jpg", picture)
+            assert ok
+            router.publish(CAMERA_INFO, info, "front")
+            image = CompressedImage(
+                timestamp=Time(sec=1, nsec=0), frame_id="front", data=jpeg.tobytes(),
+                format="jpeg", step=7,
+            )  # fmt: skip
+            router.publish(CAMERA_IMAGE, image, "front")
+            img = page.locator("figure[data-camera=front] img")
+            expect(img).to_have_attribute("src", "/camera/front.jpg?step=7")
+            page.wait_for_function(
+                "i => i.complete && i.naturalWidth === 640", arg=img.element_handle()
+            )
+            expect(page.locator("figure[data-camera=front] rect")).to_have_count(0)  # none yet
+
+            cup = ObjectObservation(
+                object="cup1", marker_id=1, pose=Pose(position=(0.5, 0.25, 2.0)),
+                position_sigma_m=0.01,
+            )  # fmt: skip
+            seen = ObjectObservations(camera="front", step=7, objects=(cup,))
+            router.publish(PERCEPTION_OBJECTS, seen)
+            rect = page.locator("figure[data-camera=front] rect.marker")
+            expect(rect).to_have_count(1)
+            assert [rect.get_attribute(a) for a in ("x", "y", "width")] == ["435", "292.5", "20"]
+            expect(page.locator("figure[data-camera=front] figcaption")).to_have_text(
+                "front, step 7 — markers: cup1"
+            )
+            page.locator("#camera-section").screenshot(path=str(artifacts / "web-camera.png"))
+    finally:
+        services.stop()
