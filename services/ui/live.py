@@ -94,6 +94,7 @@ class LiveSession:
         self._submitted: dict[int, str] = {}  # menu seq -> the goal id it was submitted as
         self._alive: dict[str, bool] = {}
         self._closed = False
+        self._started = False  # start() tried to open the session
 
     # --- wiring --------------------------------------------------------------------------
     def start(self, revision: int = -1) -> None:
@@ -114,6 +115,7 @@ class LiveSession:
                 self._open("")
             except CommandError as error:  # shown; the menu opens once goals is up
                 self.model.notice("error", f"{error}: the menu opens when it is up")
+            self._started = True
         router = getattr(self.bus, "router", "")
         model.set_status(f"connected to {router}" if router else "connected")
 
@@ -138,7 +140,7 @@ class LiveSession:
         self._alive[service] = alive
         if self._closed:
             return
-        if service == "goals" and alive and self._session is None:
+        if service == "goals" and alive and self._session is None and self._started:
             self._reopen_soon("the goals service is up: the menu was opened", only_if_none=True)
         if was is None or was == alive:
             return  # the first report of a token says what was already there
