@@ -1,6 +1,7 @@
 """`refplan ui` in a real headless browser (Debian's chromium, driven by Playwright)
 against real stacks: the paper's fetch goal and the user-study goals S1-S5 formulated by
-clicking, the executor asked exactly that goal, runs followed to `reached`, two browsers
+clicking, the executor asked exactly that goal, the fetch run (and S5's first goal, which
+the second starts from) followed to `reached`, two browsers
 seeing the same state, and bad input answered on the page. Screenshots go to the
 artifacts folder (git-ignored)."""
 
@@ -187,8 +188,9 @@ def test_user_study_goal_formulated_by_clicking_reaches_the_executor_exactly(
                 click_entries(page, clicks)
                 expect(page.locator("#submit")).to_be_visible()
                 goal_id = submit(page)
-                reached(page, goal_id)
                 page.screenshot(path=str(artifacts / f"web-{scenario}-{number}.png"))
+                if number < len(STUDY[scenario]):  # the next goal starts where this one ends
+                    reached(page, goal_id)
                 recorded = functools.partial(executor.submitted, goal_id)
                 wait_for(recorded, 5, "the executor's record")
                 assert [objects_of(g) for g in recorded()] == [intended]
