@@ -121,7 +121,8 @@ class Up:
             self.process.kill()
         self.process.wait()
         for child in self.children():
-            child.kill()
+            with contextlib.suppress(psutil.NoSuchProcess):  # it may end meanwhile
+                child.kill()
         self.log.close()
 
 
