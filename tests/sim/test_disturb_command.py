@@ -11,6 +11,7 @@ from collections.abc import Iterator
 
 import pytest
 
+from services.supervisor.stack import load_stack
 from tests.support.sim_stack import sim_stack
 from tests.support.up import Up
 from tests.support.waiting import wait_for
@@ -24,9 +25,10 @@ CUP_POSITION = ("state", "--predicate", "position", "--arg", "cup1")
 @pytest.fixture(scope="module")
 def up(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Up]:
     tmp_path = tmp_path_factory.mktemp("sim-disturb")
-    up = Up(tmp_path, sim_stack(tmp_path, cameras="none", scripted=False), services=6)
+    stack = sim_stack(tmp_path, cameras="none", scripted=False)
+    up = Up(tmp_path, stack, services=len(load_stack(stack).services))
     try:
-        wait_for(up.all_ready, 120, "the six services ready")
+        wait_for(up.all_ready, 120, "the stack's services ready")
         yield up
         up.process.send_signal(signal.SIGTERM)
         up.process.wait(30)
