@@ -11,6 +11,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from services.supervisor.stack import load_stack
 from tests.support.sim_stack import sim_stack
 from tests.support.up import Up
 from tests.support.waiting import wait_for
@@ -18,13 +19,13 @@ from tests.support.waiting import wait_for
 REPO = Path(__file__).resolve().parents[2]
 FIXTURE = REPO / "recordings" / "fixtures" / "fetch-cup-sim-disturbed.mcap"
 GOAL = "(= (position cup1) dining-table)"
-SERVICES = 6
 
 
 def run_goal(tmp_path: Path, cameras: str) -> tuple[subprocess.CompletedProcess[str], Path, Up]:
     """The shipped SAPIEN stack at --rate max rendering `cameras`, the README's goal
     command, the stack stopped: the command's outcome and the run's recording."""
-    up = Up(tmp_path, sim_stack(tmp_path, cameras=cameras), services=SERVICES)
+    stack = sim_stack(tmp_path, cameras=cameras)
+    up = Up(tmp_path, stack, services=len(load_stack(stack).services))
     try:
         wait_for(up.all_ready, 120, "the stack's services ready")
         goal = subprocess.run(
