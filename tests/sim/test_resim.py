@@ -54,6 +54,15 @@ def test_the_committed_recording_re_simulates_bit_exact() -> None:
     assert result["inputs"] == 8  # the scripted disturbance and seven skill calls
 
 
+def test_the_committed_recording_is_re_decided_to_the_same_plans() -> None:
+    """Decision replay of the SAPIEN run too: the kb, planner and executor rebuilt from
+    its metadata, fed its inputs, start the same plans step for step."""
+    from services.replay.decisions import replay_decisions
+
+    result = replay_decisions(FIXTURE)
+    assert result.same and len(result.replayed) == 2, (result.replies_differ, result.diverged)
+
+
 def test_an_input_one_step_late_is_caught_at_the_first_frame_after_it(tmp_path: Path) -> None:
     """The first grasp one step later: the arm starts one step later and the person moves
     the cup (on that grasp's start) one step later - seen at the next frame, in the cup
