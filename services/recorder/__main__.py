@@ -14,7 +14,7 @@ from pathlib import Path
 
 from services.recorder.errors import RecorderError
 from services.recorder.parts import next_part
-from services.recorder.provenance import metadata_records
+from services.recorder.provenance import metadata_records, portable_path
 from services.recorder.service import (
     DEFAULT_FLUSH_PERIOD_S,
     SERVICE_NAME,
@@ -129,7 +129,7 @@ def config_from_args(args: argparse.Namespace, started_at: datetime.datetime) ->
         if path.exists():  # a recorder restarted within its run continues in a new part
             path = next_part(path)
     config = {
-        "path": str(path),
+        "path": portable_path(path),
         "chunk_kib": str(args.chunk_kib),
         "flush_period_s": f"{args.flush_period_s:g}",
         "router": os.environ.get(ROUTER_ENV, ""),

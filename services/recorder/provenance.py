@@ -100,8 +100,24 @@ def _run_record(
     }
 
 
+def portable_path(path: Path) -> str:
+    """How a recording names a file: relative to the checkout when it lies inside it
+    (`domains/household/domain.pddl`, the same on every machine), absolute otherwise."""
+    resolved = path.resolve()
+    try:
+        return resolved.relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        return str(resolved)
+
+
+def resolve_recorded(recorded: str, root: Path = REPO_ROOT) -> Path:
+    """The file a recorded path names on this machine (a relative one: in this checkout)."""
+    path = Path(recorded)
+    return path if path.is_absolute() else root / path
+
+
 def input_record(path: Path) -> dict[str, str]:
-    """The metadata record of one run input: its absolute path, hash and size, and its text
+    """The metadata record of one run input: its path (`portable_path`), hash and size, and its text
     if it is UTF-8 of at most `INLINE_LIMIT_BYTES`. Raises RecorderError naming the file if
     it cannot be read."""
     try:
@@ -109,7 +125,7 @@ def input_record(path: Path) -> dict[str, str]:
     except OSError as error:
         raise RecorderError(f"run input {str(path)!r}: cannot read: {error.strerror}") from None
     record = {
-        "path": str(path.resolve()),
+        "path": portable_path(path),
         "sha256": hashlib.sha256(data).hexdigest(),
         "size_bytes": str(len(data)),
     }

@@ -11,7 +11,7 @@ import hashlib
 from collections.abc import Mapping
 from pathlib import Path
 
-from services.recorder.provenance import INPUT_METADATA_PREFIX
+from services.recorder.provenance import INPUT_METADATA_PREFIX, resolve_recorded
 from services.replay.errors import ReplayError
 
 RunFiles = Mapping[str, str]  # input name (domain, problem, ...) -> the file's text
@@ -40,7 +40,7 @@ def recorded_names(metadata: Mapping[str, Mapping[str, str]]) -> dict[str, str]:
 def _text_of(name: str, record: Mapping[str, str], where: Path) -> str:
     if "content" in record:
         return record["content"]
-    path = Path(record.get("path", ""))
+    path = resolve_recorded(record.get("path", ""))
     expected = record.get("sha256", "")
     try:
         data = path.read_bytes()

@@ -64,3 +64,25 @@ def test_a_recorder_given_a_missing_input_refuses_to_start_with_one_line(
     assert code == 2 and not out.exists()
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith("recorder: run input") and "x.pddl" in line
+
+
+def test_files_of_the_checkout_are_named_as_on_every_machine(tmp_path: Path) -> None:
+    from services.recorder.provenance import REPO_ROOT, portable_path, resolve_recorded
+
+    domain = REPO_ROOT / "domains" / "household" / "domain.pddl"
+    assert portable_path(domain) == "domains/household/domain.pddl"
+    assert resolve_recorded("domains/household/domain.pddl") == domain
+    outside = tmp_path / "mine.pddl"
+    assert portable_path(outside) == str(outside.resolve())
+    assert resolve_recorded(str(outside)) == outside
+
+
+def test_the_committed_fixtures_name_no_path_of_the_machine_that_made_them() -> None:
+    from services.recorder.provenance import REPO_ROOT
+    from services.recorder.runs import open_run
+
+    for fixture in sorted((REPO_ROOT / "recordings" / "fixtures").glob("*.mcap")):
+        for name, record in open_run(fixture).metadata.items():
+            for key, value in record.items():
+                if key == "path":
+                    assert not Path(value).is_absolute(), f"{fixture.name}: {name}.{key} = {value}"

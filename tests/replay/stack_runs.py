@@ -55,7 +55,7 @@ def stop(up: Up) -> None:
 
 def record_fixture(out: Path = FIXTURE) -> None:
     """The paper's disturbed fetch-cup goal on the shipped closed-loop stack, in real time."""
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory(dir=REPO / "recordings", prefix=".fixture-") as tmp:
         tmp_path = Path(tmp)
         up = start(tmp_path, closed_loop_stack(tmp_path, DISTURBANCES.read_text(), 0.05))
         try:

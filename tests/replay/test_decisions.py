@@ -23,7 +23,7 @@ from tests.replay.rewrite import messages_of, split_run, write_recording
 REPO = Path(__file__).resolve().parents[2]
 DOMAIN = load_domain(REPO / "domains" / "household" / "domain.pddl")
 FIXTURE = REPO / "recordings" / "fixtures" / "fetch-cup-disturbed.mcap"
-FIXTURE_FED = {"executor/goal": 1, "kb/update": 7, "sim/skill/events": 14, "sim/clock": 176}
+FIXTURE_FED = {"executor/goal": 1, "kb/update": 7, "sim/skill/events": 14, "sim/clock": 158}
 FIXTURE_INPUTS = sum(FIXTURE_FED.values())
 
 

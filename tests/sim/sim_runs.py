@@ -48,7 +48,7 @@ def run_goal(tmp_path: Path, cameras: str) -> tuple[subprocess.CompletedProcess[
 def record_fixture(out: Path = FIXTURE) -> None:
     """The paper's disturbed fetch-cup goal on the SAPIEN stack, no camera rendering (the
     ground truth still goes out at the cameras' frame steps): small enough to commit."""
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory(dir=REPO / "recordings", prefix=".fixture-") as tmp:
         goal, recording, _ = run_goal(Path(tmp), cameras="none")
         assert goal.returncode == 0, goal.stdout + goal.stderr
         shutil.copyfile(recording, out)

@@ -32,6 +32,15 @@ def _toml_value(value: Any) -> str:
     return str(value).lower() if isinstance(value, bool) else str(value)
 
 
+def _stack_path(path: Path) -> str:
+    """`path` as a stack file names it: through `{root}` when inside the checkout, so a
+    recording of the run (its stack is one of its inputs) names no path of this machine."""
+    try:
+        return "{root}/" + path.resolve().relative_to(REPO).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def closed_loop_stack(tmp_path: Path, disturbances: str = "", step_period_s: float = 0.01) -> Path:
     """A copy of the shipped closed-loop stack whose skill server uses `disturbances`
     (TOML text, possibly empty) and advances one step every `step_period_s`."""
@@ -43,7 +52,7 @@ def closed_loop_stack(tmp_path: Path, disturbances: str = "", step_period_s: flo
         command = list(service["command"])
         if service["name"] == "skills":
             at = command.index("--disturbances")
-            command[at + 1] = str(script)
+            command[at + 1] = _stack_path(script)
             command += ["--step-period-s", str(step_period_s)]
         lines.append("\n[[services]]")
         lines += [
