@@ -3,8 +3,8 @@ or planner, the supervisor killed mid-goal, a full disk under the run folder, an
 corpus of forged and malformed requests. Each asserts that the goal ends within a bound
 with the reason, and that nothing of the stack outlives it.
 
-(Each service killed at three moments of the goal is `refplan bench faults`; its runs are
-in test_kill_matrix.py.)
+(Each service killed at three moments of the goal is `refplan bench faults`; the runs
+that once replayed differently are test_replay_across_restarts.py.)
 """
 
 from __future__ import annotations
