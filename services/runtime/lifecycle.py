@@ -106,6 +106,9 @@ def die_with_parent() -> None:
     def watch() -> None:
         while os.getppid() == int(expected):
             time.sleep(PARENT_POLL_S)
+        # Arm the exit deadline here, not only in the stop handler: the kernel ends the
+        # process when it runs out, whether or not the stop signal was handled.
+        _arm_exit_deadline()
         os.kill(os.getpid(), signal.SIGTERM)
 
     threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()

@@ -108,14 +108,14 @@ def test_no_child_outlives_a_killed_supervisor_in_five_runs(tmp_path: Path) -> N
             up.close()
 
 
-EXIT_BOUND_S = 30.0
+EXIT_BOUND_S = 10.0
 
 
 def assert_all_exit(pids: list[int], what: str = "") -> None:
-    # A child's session cannot close once the router died with the supervisor, so it
-    # normally ends at its exit deadline (EXIT_GRACE_S = 3 s after the parent-death
-    # signal). Seen here: 3.0 s in most runs, but 6-20 s in about one run in five, cause
-    # not yet found (the bound below catches a child that lives on, not a slow one).
+    # A child's session cannot close once the router died with the supervisor, so it ends
+    # at its exit deadline: armed by its stop handler, and by its parent watchdog whether
+    # or not the handler ran (it once did not, and a child lived on), so at the latest
+    # PARENT_POLL_S + EXIT_GRACE_S (3.5 s) after the supervisor died.
     try:
         wait_for(
             lambda: not any(alive(pid) for pid in pids),
