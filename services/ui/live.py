@@ -92,6 +92,7 @@ class LiveSession:
         self._session: RemoteSession | None = None
         self._owner: Declaration | None = None
         self._submitted: dict[int, str] = {}  # menu seq -> the goal id it was submitted as
+        self._submitted_from: dict[str, str] = {}  # ended session -> the goal it submitted
         self._alive: dict[str, bool] = {}
         self._closed = False
         self._started = False  # start() tried to open the session
@@ -218,12 +219,17 @@ class LiveSession:
                 self.model.notice("error", f"the goal was not submitted: {error}")
                 return ""
             self._submitted[self.model.menu_seq] = goal_id
+            self._submitted_from[session.session_id] = goal_id
             self.model.notice("info", f"{goal_id} submitted: {view.title}")
             try:
                 self._open("")  # the next goal starts from a fresh menu
             except CommandError as error:
                 self.model.notice("error", str(error))
             return goal_id
+
+    def submitted_from(self, session_id: str) -> str:
+        """The goal a session ended by submitting ("" if it did not)."""
+        return self._submitted_from.get(session_id, "")
 
     def _ready(self, seen: int | None, what: str) -> tuple[RemoteSession | None, MenuView | None]:
         """The session and the menu to act on, or (None, None) with a notice saying why

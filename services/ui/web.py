@@ -220,6 +220,11 @@ class _Handler(BaseHTTPRequestHandler):
         session: str = _field(body, "session", str)
         view = self.server_of.model.menu
         if view is not None and session != view.session_id:
+            if submitted := self.server_of.live.submitted_from(session):
+                raise RequestProblem(
+                    HTTPStatus.CONFLICT,
+                    f"that goal was already submitted as {submitted}: not submitted again",
+                )
             notice = (
                 f"this page showed session {session}, which has ended (the goals service or "
                 f"refplan ui restarted): nothing was done; the menu of session "

@@ -30,9 +30,7 @@ from tests.ui.browser import (
     ExecutorRequests,
     click_entries,
     entry,
-    menu_seq,
     ui_server,
-    wait_menu_after,
 )
 from tests.ui.conftest import REPO, scenario_stack
 
@@ -65,6 +63,19 @@ def submit(page: Page) -> str:
     return new.pop()
 
 
+def shown_menu(page: Page) -> dict[str, Any]:
+    """The menu the page shows, as its requests name it."""
+    shown: dict[str, Any] = page.evaluate("({seq: state.menu.seq, session: state.menu.session})")
+    return shown
+
+
+def ask_as_page(page: Page, action: str, body: dict[str, Any]) -> dict[str, Any]:
+    """What refplan ui answers to a request the page's script could send."""
+    reply = page.request.post(f"{page.url.rstrip('/')}/api/{action}", data=body)
+    answer: dict[str, Any] = reply.json()
+    return answer
+
+
 def objects_of(goal: dict[str, Any]) -> tuple[str, list[list[str]]]:
     return goal["action"], [list(a["objects"]) for a in goal["arguments"]]
 
@@ -89,13 +100,15 @@ def test_fetch_goal_by_clicking_in_two_browsers_followed_to_reached(
         furniture = "drop: the robot; the cup; a furniture"
         expect(b.locator("#goal")).to_have_text(furniture)  # the other browser follows
 
-        seq = menu_seq(a)
-        entry(a, "the dining table").dblclick()  # the second click finds the menu moved on
-        wait_menu_after(a, seq)
+        stale = shown_menu(a)
+        entry(a, "the dining table").dblclick()  # a double click chooses once
         complete = "drop: the robot; the cup; the dining table"
         expect(a.locator("#goal")).to_have_text(complete)
-        expect(a.locator("#notices")).to_contain_text("the menu changed before your")
         expect(b.locator("#goal")).to_have_text(complete)
+        # a request for a menu that has moved on (a lagging page) does nothing, and says so
+        assert not ask_as_page(a, "choose", {**stale, "key": "shelf-left"})["ok"]
+        expect(a.locator("#notices")).to_contain_text("the menu changed before your")
+        expect(a.locator("#goal")).to_have_text(complete)
 
         a.keyboard.press("b")  # keys: back, then the number of the dining table
         expect(a.locator("#goal")).to_have_text(furniture)
@@ -103,8 +116,13 @@ def test_fetch_goal_by_clicking_in_two_browsers_followed_to_reached(
         a.keyboard.press(str(place))
         expect(a.locator("#goal")).to_have_text(complete)
 
-        a.locator("#submit").dblclick()  # the same goal twice: submitted once
-        expect(a.locator("#notices")).to_contain_text("already submitted as ui-")
+        submitted_menu = shown_menu(a)
+        a.locator("#submit").dblclick()  # a double click submits once
+        expect(a.locator("#goal")).to_have_text("what should the robot do?")
+        assert len(SUBMITTED.findall(a.locator("#notices").inner_text())) == 1
+        late = ask_as_page(a, "submit", submitted_menu)  # nor does a late resubmission
+        assert not late["ok"]
+        assert "already submitted as ui-" in late["notice"], late
         goal_id = SUBMITTED.search(a.locator("#notices").inner_text())
         assert goal_id
         goal_id_text = goal_id.group(1)
@@ -186,7 +204,7 @@ def test_user_study_goal_formulated_by_clicking_reaches_the_executor_exactly(
             page = open_page(browser, url)
             for number, (clicks, intended) in enumerate(STUDY[scenario], 1):
                 click_entries(page, clicks)
-                expect(page.locator("#submit")).to_be_visible()
+                expect(page.locator("#submit")).to_be_enabled()
                 goal_id = submit(page)
                 page.screenshot(path=str(artifacts / f"web-{scenario}-{number}.png"))
                 if number < len(STUDY[scenario]):  # the next goal starts where this one ends

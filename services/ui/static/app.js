@@ -7,6 +7,7 @@ const $ = (id) => document.getElementById(id);
 let state = null; // the last state pushed
 let drawn = {}; // what each part was last drawn from (redrawn only when it changes)
 let digits = ""; // a number being typed
+let submitting = false; // a submit is on its way to the server
 
 const KEY_OF_KIND = { back: "b", any: "a", other: "o" };
 
@@ -38,13 +39,15 @@ function drawMenu(menu) {
   box.replaceChildren();
   if (!menu) {
     $("goal").textContent = "no menu: is the goals service running?";
-    $("submit-row").hidden = true;
+    $("submit").disabled = true;
     return;
   }
   box.dataset.seq = String(menu.seq);
   $("goal").textContent = menu.title;
   $("goal").classList.toggle("complete", menu.complete);
-  $("submit-row").hidden = !menu.complete;
+  // The button keeps its place (disabled, not hidden), so the second click of a double
+  // click never lands on an entry of the fresh menu that replaces a submitted goal.
+  $("submit").disabled = !menu.complete || submitting;
   menu.entries.forEach((entry, index) => {
     const key = KEY_OF_KIND[entry.kind] || String(index);
     const counted = ["refine", "other", "any"].includes(entry.kind);
@@ -56,7 +59,7 @@ function drawMenu(menu) {
       el("span", { class: "words" }, entry.label),
       counted ? el("span", { class: "count" }, `${entry.count}`) : "",
     );
-    button.addEventListener("click", () => choose(entry.key));
+    button.addEventListener("click", (event) => { if (!repeated(event)) choose(entry.key); });
     box.append(button);
   });
   const again = focused !== undefined && box.querySelector(`[data-index="${focused}"]`);
@@ -178,9 +181,24 @@ async function post(action, body) {
   }
 }
 
+// The second click of a double click (detail 2) may land on the menu that the first
+// click's answer drew, on whatever entry is now under the pointer: it counts as nothing,
+// however fast the answer came. (Keys give detail 0.)
+function repeated(event) { return event.detail > 1; }
+
 function choose(key) { post("choose", { key }); }
 function back() { post("back", {}); }
-function submit() { post("submit", {}); }
+async function submit() {
+  if (submitting) return; // one goal per click, however fast the clicks come
+  submitting = true;
+  $("submit").disabled = true;
+  try {
+    await post("submit", {});
+  } finally {
+    submitting = false;
+    $("submit").disabled = !(state && state.menu && state.menu.complete);
+  }
+}
 function cancel() { post("cancel", {}); }
 
 function control(kind) {
@@ -209,7 +227,7 @@ function byNumber(digit) {
 }
 
 function moveFocus(step) {
-  const buttons = [...document.querySelectorAll("#submit-row:not([hidden]) button, #menu button")];
+  const buttons = [...document.querySelectorAll("#submit-row button:not(:disabled), #menu button")];
   if (!buttons.length) return;
   const at = buttons.indexOf(document.activeElement);
   const next = at < 0 ? 0 : (at + step + buttons.length) % buttons.length;
@@ -230,7 +248,7 @@ document.addEventListener("keydown", (event) => {
   if (actions[key]) { actions[key](); event.preventDefault(); }
 });
 
-$("submit").addEventListener("click", submit);
+$("submit").addEventListener("click", (event) => { if (!repeated(event)) submit(); });
 $("cancel").addEventListener("click", cancel);
 
 // --- the stream ---------------------------------------------------------------------------
