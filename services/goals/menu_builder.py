@@ -27,12 +27,13 @@ from services.goals.entries import (
     Menu,
     entry_key,
 )
-from services.goals.frames import Argument, Frame
+from services.goals.frames import Argument, Frame, Settled
 from services.goals.indexes import StateIndex
 from services.goals.partitions import Partition
 from services.goals.references import Atom, IdentityAtom, Reference, TypeAtom
 from services.goals.refiner import Refiner
 from services.goals.vocabulary import Vocabulary, words_of
+from services.goals.words import article
 from services.goals.world import Mask
 from services.pddl.model import Problem
 
@@ -123,17 +124,23 @@ class MenuBuilder:
         )
 
     def title(self, frame: Frame) -> tuple[str, str]:
-        """The goal so far, in words and as a formula: ``drop(omnirob, cup(y), ...)``."""
+        """The goal so far, in words and as a formula: ``drop(omnirob, cup(y), ...)``.
+        With the action's template, a sentence ("put the cup on a furniture"; an
+        argument not opened yet reads as its type, "a furniture"); without one, the
+        action and each argument's words ("drop: the robot; the cup; some furniture")."""
         if frame.action is None:
             return ROOT_TITLE, ""
         action = self.problem.domain.actions[frame.action]
+        template = self.vocabulary.actions.get(frame.action)
         words: list[str] = []
         formulas: list[str] = []
+        quiet: set[int] = set()  # arguments nothing was chosen for: optional parts drop
         by_index = {a.index: a for a in frame.arguments}
         for i, param in enumerate(action.params):
             argument = by_index.get(i)
             if argument is None:
-                words.append(f"some {self.vocabulary.noun(param.type)}")
+                noun = self.vocabulary.noun(param.type)
+                words.append(f"some {noun}" if template is None else article(noun, False))
                 formulas.append(f"{param.type}(x)")
             else:
                 words.append(
@@ -142,10 +149,12 @@ class MenuBuilder:
                     )
                 )
                 formulas.append(argument.reference.formula())
-        return (
-            f"{words_of(frame.action)}: {'; '.join(words)}",
-            f"{frame.action}({', '.join(formulas)})",
-        )
+                if argument.settled in (Settled.AUTO, Settled.OPEN):
+                    quiet.add(i)
+        formula = f"{frame.action}({', '.join(formulas)})"
+        if template is not None:
+            return template.say(words, quiet), formula
+        return f"{words_of(frame.action)}: {'; '.join(words)}", formula
 
 
 def _refined(reference: Reference, atom: Atom) -> Reference:

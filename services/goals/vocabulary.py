@@ -31,6 +31,15 @@ are rejected with the file and the key path named. Layout::
     phrases = ["on {1}", "with {0} on it"]   # one per argument position, for x there;
                                              # {i} is argument i in words
     adjective = false     # the position-0 phrase goes before the noun ("the red cup")
+    now = "{0} is now on {1}"        # a fact that became true (a fluent's new value);
+                                     # default: "{0} is now " + the position-0 phrase
+    no_longer = "{0} is lost"        # one that became false (a fluent that lost its value
+                                     # for none); default: "{0} is no longer " + phrase 0
+    [symbols.position.values]        # a fluent's new value, by the value's constant or
+    robot = "{0} is now in {1}'s hand"   # type (nearest first): its own sentence
+
+    [actions]             # how a goal reads: see services/goals/sentences.py
+    drop = "[have {0} ]put {1} on {2}"
 
 With no file, :meth:`Vocabulary.default` gives the same defaults: names split into words,
 every object an individual reference, all weights 1, generic phrases.
@@ -43,7 +52,7 @@ Words (nouns, plurals, object words, phrases) become menu labels, so none may st
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -51,8 +60,15 @@ from typing import Annotated, Any
 
 import msgspec
 
-from schemas.goals import CONTROL_KEY_PREFIX, CONTROL_KEYS
 from services.goals.errors import VocabularyError
+from services.goals.sentences import ActionTemplate
+from services.goals.vocabulary_checks import (
+    action_template,
+    check_sentences,
+    check_words,
+    checked_phrases,
+    symbol_arity,
+)
 from services.pddl.model import Domain, type_members
 from services.runtime.config import ConfigError, convert_config, load_toml
 
@@ -90,6 +106,9 @@ class _ObjectTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 class _SymbolTable(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     phrases: list[str] | None = None
     adjective: bool = False
+    now: str | None = None
+    no_longer: str | None = None
+    values: dict[str, str] = {}
 
 
 class _VocabularyFile(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -99,9 +118,7 @@ class _VocabularyFile(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     types: dict[str, _TypeTable] = {}
     objects: dict[str, _ObjectTable] = {}
     symbols: dict[str, _SymbolTable] = {}
-
-
-_PLACEHOLDER = re.compile(r"\{(\d+)\}")
+    actions: dict[str, str] = {}
 
 
 def words_of(name: str) -> str:
@@ -143,6 +160,9 @@ class TypeWords:
 class SymbolWords:
     phrases: tuple[str, ...] | None = None
     adjective: bool = False
+    now: str | None = None
+    no_longer: str | None = None
+    values: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
 
 @dataclass(frozen=True, slots=True)
@@ -156,6 +176,7 @@ class Vocabulary:
     types: Mapping[str, TypeWords] = field(default_factory=lambda: MappingProxyType({}))
     objects: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     symbols: Mapping[str, SymbolWords] = field(default_factory=lambda: MappingProxyType({}))
+    actions: Mapping[str, ActionTemplate] = field(default_factory=lambda: MappingProxyType({}))
 
     @classmethod
     def default(cls) -> Vocabulary:
@@ -205,6 +226,24 @@ class Vocabulary:
         words = self.symbols.get(symbol)
         return position == 0 and words is not None and words.adjective
 
+    def change(self, symbol: str, arity: int, is_function: bool, *, now: bool) -> str:
+        """The sentence template for a fact of ``symbol`` that became true (``now``) or
+        false; ``{i}`` marks argument i (the subject is ``{0}``)."""
+        words = self.symbols.get(symbol)
+        own = None if words is None else words.now if now else words.no_longer
+        if own is not None:
+            return own
+        said = "is now" if now else "is no longer"
+        return f"{{0}} {said} {self.phrase(symbol, 0, arity, is_function)}"
+
+    def value_change(self, symbol: str, value_kinds: Sequence[str]) -> str | None:
+        """The sentence for a fluent's new value, by the first of ``value_kinds`` (the
+        value's name, then its types, nearest first) that the symbol has one for."""
+        words = self.symbols.get(symbol)
+        if words is None:
+            return None
+        return next((words.values[k] for k in value_kinds if k in words.values), None)
+
     # --- loading -----------------------------------------------------------------------
 
     @classmethod
@@ -231,20 +270,20 @@ class Vocabulary:
 
     @classmethod
     def _from_table(cls, table: _VocabularyFile, file: str, domain: Domain | None) -> Vocabulary:
-        """The checks a schema cannot state: names against the domain, phrase arities and
-        placeholders, words that would read as control keys."""
+        """The vocabulary of a file's tables, after the checks its schema cannot state
+        (:mod:`services.goals.vocabulary_checks`)."""
         types: dict[str, TypeWords] = {}
         for name, words in table.types.items():
             key = f"types.{name}"
             if domain is not None and name not in domain.types:
                 raise VocabularyError(file, key, f"the domain has no type {name!r}")
             for words_key in ("noun", "plural"):
-                _check_words(getattr(words, words_key) or "", file, f"{key}.{words_key}")
+                check_words(getattr(words, words_key) or "", file, f"{key}.{words_key}")
             types[name] = TypeWords(words.noun, words.plural, words.named)
 
         objects: dict[str, str] = {}
         for name, object_table in table.objects.items():
-            _check_words(object_table.words, file, f"objects.{name}.words")
+            check_words(object_table.words, file, f"objects.{name}.words")
             objects[name] = object_table.words
 
         symbols: dict[str, SymbolWords] = {}
@@ -252,10 +291,22 @@ class Vocabulary:
             key = f"symbols.{name}"
             phrases = None
             if symbol.phrases is not None:
-                phrases = _phrases(
-                    symbol.phrases, file, f"{key}.phrases", _arity(domain, name, file, key)
+                phrases = checked_phrases(
+                    symbol.phrases, file, f"{key}.phrases", symbol_arity(domain, name, file, key)
                 )
-            symbols[name] = SymbolWords(phrases, symbol.adjective)
+            changes = {"now": symbol.now, "no_longer": symbol.no_longer}
+            check_sentences(name, changes, symbol.values, domain, file, key)
+            symbols[name] = SymbolWords(
+                phrases,
+                symbol.adjective,
+                symbol.now,
+                symbol.no_longer,
+                MappingProxyType(dict(symbol.values)),
+            )
+
+        actions: dict[str, ActionTemplate] = {}
+        for name, source in table.actions.items():
+            actions[name] = action_template(name, source, domain, file)
 
         weights = table.weights
         return cls(
@@ -272,6 +323,7 @@ class Vocabulary:
             types=MappingProxyType(types),
             objects=MappingProxyType(objects),
             symbols=MappingProxyType(symbols),
+            actions=MappingProxyType(actions),
         )
 
 
@@ -295,43 +347,3 @@ def default_phrase(symbol_words: str, position: int, arity: int, is_function: bo
     if position == 0:
         return f"{symbol_words} {' and '.join(others)}"
     return f"that {' and '.join(others)} {symbol_words}"
-
-
-def _arity(domain: Domain | None, symbol: str, file: str, key: str) -> int | None:
-    if domain is None:
-        return None
-    if symbol in domain.predicates:
-        return domain.predicates[symbol].arity
-    if symbol in domain.functions:
-        return domain.functions[symbol].arity + 1
-    raise VocabularyError(file, key, f"the domain has no predicate or function {symbol!r}")
-
-
-def _phrases(value: list[str], file: str, key: str, arity: int | None) -> tuple[str, ...]:
-    if arity is not None and len(value) != arity:
-        raise VocabularyError(
-            file, key, f"needs one phrase per argument position ({arity}), got {len(value)}"
-        )
-    for position, phrase in enumerate(value):
-        _check_words(phrase, file, f"{key}[{position}]")
-        for match in _PLACEHOLDER.finditer(phrase):
-            index = int(match.group(1))
-            if index == position or (arity is not None and index >= arity):
-                raise VocabularyError(
-                    file,
-                    f"{key}[{position}]",
-                    f"placeholder {{{index}}} in {phrase!r} is not another argument position",
-                )
-    return tuple(value)
-
-
-def _check_words(words: str, file: str, key: str) -> None:
-    """Words become menu labels, which must never read as a control's reserved key."""
-    if words.lstrip().startswith(CONTROL_KEY_PREFIX):
-        reserved = ", ".join(CONTROL_KEYS.values())
-        raise VocabularyError(
-            file,
-            key,
-            f"{words!r} starts with {CONTROL_KEY_PREFIX!r}, "
-            f"which is reserved for the menu's control keys ({reserved})",
-        )

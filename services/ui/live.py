@@ -60,13 +60,13 @@ def world_words(
     its domain, and the domain's vocabulary (`domains/<domain>/vocabulary.toml` unless
     given; the default words if there is none)."""
     world: WorldState = request(bus, KB_QUERY, StateQuery(), "kb", timeout_s)
-    functions = set(load_world_domain(world.domain, domain).functions)
+    pddl = load_world_domain(world.domain, domain)
     path = vocabulary or DOMAINS / world.domain / "vocabulary.toml"
     try:
-        words = Vocabulary.load(path) if vocabulary or path.exists() else Vocabulary.default()
+        words = Vocabulary.load(path, pddl) if vocabulary or path.exists() else Vocabulary.default()
     except VocabularyError as error:
         raise CommandError(str(error), EXIT_USAGE) from None
-    return WorldWords(words, functions, world.objects), world
+    return WorldWords(words, set(pddl.functions), world.objects, pddl), world
 
 
 class SessionGone(CommandError):

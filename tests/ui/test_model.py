@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from schemas.execution import (
     ExecutionEvent,
     GoalReached,
@@ -19,40 +21,96 @@ from schemas.goals import MenuView
 from schemas.plans import PlanStep
 from schemas.world import DeltaCause, Fact, WorldDelta
 from services.goals.vocabulary import Vocabulary
+from services.pddl import load_domain
 from services.ui.model import LiveModel
 from services.ui.words import WorldWords
 
 REPO = Path(__file__).resolve().parents[2]
+HOUSEHOLD = REPO / "domains" / "household"
 OBJECTS = {"cup1": "cup", "glass1": "glass", "glass2": "glass", "omnirob": "robot",
-           "shelf-left": "furniture", "shelf-right": "furniture"}  # fmt: skip
+           "shelf-left": "shelf", "shelf-right": "shelf", "me": "human",
+           "pantry": "room"}  # fmt: skip
 
 
 def words() -> WorldWords:
-    vocabulary = Vocabulary.load(REPO / "domains" / "household" / "vocabulary.toml")
-    return WorldWords(vocabulary, {"position", "at", "in", "contains"}, OBJECTS)
+    domain = load_domain(HOUSEHOLD / "domain.pddl")
+    vocabulary = Vocabulary.load(HOUSEHOLD / "vocabulary.toml", domain)
+    return WorldWords(vocabulary, set(domain.functions), OBJECTS, domain)
+
+
+def fact(predicate: str, *args: str) -> Fact:
+    return Fact(predicate=predicate, args=args)
 
 
 def test_deltas_read_as_sentences_of_the_vocabulary() -> None:
     moved = WorldDelta(
         revision=2,
         cause=DeltaCause.UPDATE,
-        added=(Fact(predicate="position", args=("cup1", "shelf-right")),),
-        removed=(Fact(predicate="position", args=("cup1", "shelf-left")),),
+        added=(fact("position", "cup1", "shelf-right"),),
+        removed=(fact("position", "cup1", "shelf-left"),),
     )
     assert words().delta_lines(moved) == ["r2 update: the cup is now on the right shelf"]
-    grasped = WorldDelta(
-        revision=4,
-        cause=DeltaCause.SKILL,
-        removed=(Fact(predicate="arm-empty", args=("omnirob",)),),
-    )
-    assert words().delta(grasped) == ["the robot is no longer with an empty hand"]
     # Two glasses: each by its name; an empty delta says so.
     filled = WorldDelta(
-        revision=5, cause=DeltaCause.SKILL,
-        added=(Fact(predicate="contains", args=("glass2", "red-wine")),),
-    )  # fmt: skip
-    assert words().delta(filled) == ["glass2 is now with red wine"]
+        revision=5, cause=DeltaCause.SKILL, added=(fact("contains", "glass2", "red-wine"),)
+    )
+    assert words().delta(filled) == ["glass2 now holds red wine"]
     assert words().delta(WorldDelta(revision=6, cause=DeltaCause.UPDATE)) == ["nothing changed"]
+
+
+@pytest.mark.parametrize(
+    ("added", "removed", "sentences"),
+    [
+        # A value's own sentence, by its type (a robot) or its constant (nowhere).
+        (
+            [fact("position", "cup1", "omnirob")],
+            [fact("position", "cup1", "shelf-left"), fact("arm-empty", "omnirob")],
+            ["the cup is now in the robot's hand", "the robot's hand is no longer empty"],
+        ),
+        (
+            [fact("at", "omnirob", "nowhere"), fact("in", "omnirob", "pantry")],
+            [fact("at", "omnirob", "shelf-left")],
+            ["the robot no longer stands at anything", "the robot is now in the pantry"],
+        ),
+        (
+            [fact("position", "cup1", "nowhere")],
+            [fact("position", "cup1", "shelf-right")],
+            ["the cup is no longer anywhere known"],
+        ),
+        # A human is a base, not a robot: its own sentence, found through the type chain.
+        (
+            [fact("position", "cup1", "me"), fact("arm-empty", "omnirob")],
+            [],
+            ["the cup is now with me", "the robot's hand is empty"],
+        ),
+        (
+            [fact("contains", "glass2", "empty"), fact("drank", "me", "red-wine", "glass2")],
+            [],
+            ["glass2 is now empty", "red wine from glass2 was drunk by me"],
+        ),
+    ],
+)
+def test_each_change_reads_as_its_symbol_s_sentence(
+    added: list[Fact], removed: list[Fact], sentences: list[str]
+) -> None:
+    delta = WorldDelta(
+        revision=3, cause=DeltaCause.SKILL, added=tuple(added), removed=tuple(removed)
+    )
+    assert words().delta(delta) == sentences
+
+
+def test_without_sentences_a_change_reads_as_is_now_and_is_no_longer() -> None:
+    plain = WorldWords(Vocabulary.default(), {"at"}, OBJECTS)
+    delta = WorldDelta(
+        revision=1,
+        cause=DeltaCause.SKILL,
+        added=(fact("at", "omnirob", "nowhere"),),
+        removed=(fact("arm-empty", "omnirob"),),
+    )
+    assert plain.delta(delta) == [
+        "the robot is now with at nowhere",
+        "the robot is no longer that is arm empty",
+    ]
 
 
 def view(revision: int, title: str, dropped: tuple[str, ...] = ()) -> MenuView:
@@ -61,9 +119,9 @@ def view(revision: int, title: str, dropped: tuple[str, ...] = ()) -> MenuView:
 
 def test_a_pushed_menu_replaces_the_shown_one_only_when_newer() -> None:
     model = LiveModel(words())
-    model.replied(view(3, "drop: the robot; the cup; a furniture"))
+    model.replied(view(3, "put the cup on a furniture"))
     model.pushed(view(2, "older"))  # a push that arrived after the newer reply
-    assert model.menu is not None and model.menu.title.startswith("drop")
+    assert model.menu is not None and model.menu.title.startswith("put")
     model.pushed(view(4, "what should the robot do?", dropped=("action drop",)))
     assert model.menu.title == "what should the robot do?" and model.menu_seq == 2
     assert [n.text for n in model.notices] == ["no longer possible: action drop"]
@@ -73,7 +131,7 @@ def test_a_pushed_menu_replaces_the_shown_one_only_when_newer() -> None:
 
 def test_a_goal_s_plans_and_steps_follow_its_events() -> None:
     model = LiveModel(words())
-    model.submitted("g1", "drop: the robot; the cup; the dining table")
+    model.submitted("g1", "put the cup on the dining table")
     approach = PlanStep(action="approach", args=("omnirob", "shelf-left"))
     grasp = PlanStep(action="grasp", args=("omnirob", "cup1", "shelf-left"))
     for event in [
@@ -87,7 +145,7 @@ def test_a_goal_s_plans_and_steps_follow_its_events() -> None:
     ]:
         model.event(ExecutionEvent(goal_id="g1", event=event))
     run = model.run
-    assert run is not None and run.sentence.startswith("drop: the robot")
+    assert run is not None and run.sentence == "put the cup on the dining table"
     assert [(s.number, s.status) for s in run.plans[0].steps] == [(1, "done"), (2, "failed")]
     assert run.plans[0].steps[1].text == "grasp: the robot, the cup, the left shelf"
     assert run.plans[0].replaced == "step failed: no cup"
