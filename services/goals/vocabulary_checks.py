@@ -108,7 +108,8 @@ def action_template(name: str, source: str, domain: Domain | None, file: str) ->
                 file,
                 key,
                 f"{source!r} leaves out {', '.join(missing)}, which the action's effects "
-                "mention: the goal depends on it, so it must read (in [...] if optional)",
+                "mention, so the goal depends on them: name each (in [...] if it may be "
+                "left out when there is nothing to choose)",
             )
     return template
 

@@ -53,6 +53,26 @@ def load_text(tmp_path: Path, text: str, domain: Domain | None = None) -> Vocabu
             "symbols.colored.adjective",
             "Expected `bool`, got `str`",
         ),
+        ("[symbols.position]\nnow = '{0} on {2}'\n", "symbols.position.now", "{2}"),
+        ("[symbols.arm-empty]\nno_longer = 7\n", "symbols.arm-empty.no_longer", "got `int`"),
+        (
+            "[symbols.position.values]\nteapot = '{0} is in a teapot'\n",
+            "symbols.position.values.teapot",
+            "no type or constant 'teapot'",
+        ),
+        (
+            "[symbols.arm-empty.values]\nrobot = '{0} is free'\n",
+            "symbols.arm-empty.values",
+            "only a fluent has values",
+        ),
+        ("[actions]\nfly = 'fly {1}'\n", "actions.fly", "no action 'fly'"),
+        ("[actions]\ndrop = 'put {1} on {3}'\n", "actions.drop", "{0} to {2}"),
+        ("[actions]\ndrop = '[have {0} put {1} on {2}'\n", "actions.drop", "unmatched"),
+        ("[actions]\ndrop = '[[{0}]] put {1} on {2}'\n", "actions.drop", "do not nest"),
+        ("[actions]\ndrop = '[please ]put {1} on {2}'\n", "actions.drop", "names no argument"),
+        # The goal depends on the robot (its hand) and the furniture: both must read.
+        ("[actions]\ndrop = 'put {1}'\n", "actions.drop", "leaves out {0} (?r), {2} (?b)"),
+        ("[actions]\ndrop = ':back {1} {2} {0}'\n", "actions.drop", "reserved"),
     ],
 )
 def test_errors_name_file_and_key(
