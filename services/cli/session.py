@@ -55,7 +55,7 @@ from services.cli.menu_prompt import (
     sent_entry,
     terminal_reader,
 )
-from services.cli.render import goal_text, menu_text
+from services.cli.render import menu_text
 from services.runtime.bus import Bus, RequestError
 
 NAME = "session"
@@ -137,7 +137,7 @@ class RemoteSession:
                 raise CommandError(str(error), EXIT_USAGE) from None
             submitted = True
             self.close()
-            print(f"{goal_id} submitted: {goal_text(view.goal)}", file=sys.stderr)
+            print(f"{goal_id} submitted: {view.title}", file=sys.stderr)
             return follow_to_end(NAME, goal_id, events, 0.0, args.json)
         finally:
             if not submitted:

@@ -89,7 +89,9 @@ def test_a_goal_chosen_with_back_and_misspellings_is_offered_submitted_and_follo
     assert "  goal: drop: the robot [omnirob]; the cup [cup1]; the dining table" in out
     assert out.count("submit this goal to the robot? [y]es, [b]ack, [q]uit:") == 2
     assert "choice-" not in out + result.stderr
-    submitted = re.search(r"^(cli-[0-9a-f]+) submitted: drop: the robot", result.stderr, re.M)
+    submitted = re.search(
+        r"^(cli-[0-9a-f]+) submitted: put the cup on the dining table$", result.stderr, re.M
+    )
     assert submitted, result.stderr
     assert out.splitlines()[-1] == f"{submitted.group(1)} reached at revision 5"
 
@@ -102,9 +104,7 @@ def test_scripted_choices_and_their_errors(services: Services) -> None:
     assert "did you mean the dining table?" in misspelt.stderr
     incomplete = session(services, "", "--choose", "drop", "--submit")
     assert incomplete.returncode == 2
-    assert "the goal is not complete yet: drop: the robot; the cup; a furniture" in (
-        incomplete.stderr
-    )
+    assert "the goal is not complete yet: put the cup on a furniture" in (incomplete.stderr)
     json_alone = session(services, "", "--json")
     assert json_alone.returncode == 2 and "--json needs --choose" in json_alone.stderr
     for result in (misspelt, incomplete, json_alone):

@@ -163,7 +163,7 @@ def test_a_goal_formulated_in_a_menu_session_is_executed(tmp_path: Path) -> None
             timeout=120,
         )
         assert done.returncode == 0, done.stdout + done.stderr
-        assert "drop: the robot; the cup; the dining table" in done.stdout
+        assert "put the cup on the dining table" in done.stdout
         assert done.stdout.rstrip().endswith("menu reached at revision 5")
     finally:
         up.close()

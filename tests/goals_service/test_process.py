@@ -37,7 +37,7 @@ def test_sessions_follow_the_kb_from_before_it_starts(router: ZenohBus, services
         opened = client.request(GOALS_SESSION, MenuOpen())
         assert (opened.session_id, opened.revision) == ("s1", -1)  # no kb yet
         view = client.request(GOALS_SESSION, MenuChoose(session_id="s1", entry="drop"))
-        assert view.title == "drop: the robot; the cup; a furniture"
+        assert view.title == "put the cup on a furniture"
         assert [pushed.get(timeout=5) for _ in range(2)] == [opened, view]
 
         services.start("kb")  # publishes its state at start: the session catches up

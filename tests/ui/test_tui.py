@@ -66,23 +66,23 @@ def test_keys_formulate_the_fetch_goal_and_the_run_is_followed_to_reached(
             for _ in range(labels.index("drop")):  # arrows to "drop", then Enter
                 await pilot.press("down")
             await pilot.press("enter")
-            await until(pilot, lambda: title() == "drop: the robot; the cup; a furniture", "drop")
+            await until(pilot, lambda: title() == "put the cup on a furniture", "drop")
             screen = screen_text(app)
             for entry in model.menu.entries:  # every entry fits on the screen, in words
                 assert entry.label in screen, screen
-            assert "drop: the robot; the cup; a furniture" in screen
+            assert "put the cup on a furniture" in screen
 
             seq = model.menu_seq
             await pilot.press("a")  # any: every furniture will do
             await until(pilot, lambda: model.menu_seq > seq, "the menu after any")
             assert model.menu.complete, model.snapshot()
             await pilot.press("b")  # back to the furniture menu
-            await until(pilot, lambda: title() == "drop: the robot; the cup; a furniture", "back")
+            await until(pilot, lambda: title() == "put the cup on a furniture", "back")
 
             place = [e.label for e in model.menu.entries].index("the dining table")
             await pilot.press(str(place))  # a number takes the entry at once (< 10 entries)
             await until(pilot, lambda: model.menu.complete, "a complete goal")
-            assert "drop: the robot; the cup; the dining table" in screen_text(app)
+            assert "put the cup on the dining table" in screen_text(app)
             await pilot.press("enter")  # the highlighted line: submit
             await until(pilot, lambda: model.run is not None and model.run.finished, "the end", 40)
             await until(pilot, lambda: model.revision == 7, "the kb's last change")

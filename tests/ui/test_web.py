@@ -97,12 +97,12 @@ def test_fetch_goal_by_clicking_in_two_browsers_followed_to_reached(
         expect(a.locator("#cameras")).to_contain_text("no camera on this system")
 
         click_entries(a, ["drop"])
-        furniture = "drop: the robot; the cup; a furniture"
+        furniture = "put the cup on a furniture"
         expect(b.locator("#goal")).to_have_text(furniture)  # the other browser follows
 
         stale = shown_menu(a)
         entry(a, "the dining table").dblclick()  # a double click chooses once
-        complete = "drop: the robot; the cup; the dining table"
+        complete = "put the cup on the dining table"
         expect(a.locator("#goal")).to_have_text(complete)
         expect(b.locator("#goal")).to_have_text(complete)
         # a request for a menu that has moved on (a lagging page) does nothing, and says so
