@@ -6,8 +6,12 @@ Rules
       `world_from_camera` places it in the world, so a world point p is seen at
       p_c = R^T (p - t), and at pixel (fx x/z + cx, fy y/z + cy).
     - A point behind the camera, or outside the image, has no outline.
-    - The outline is a square `OUTLINE_M` wide around the marker's centre (a little
-      larger than the scene's 6 cm markers, so it frames them), at least `MIN_HALF_PX`.
+    - The outline is a square around the object's centre (the position perception
+      reports), `OUTLINE_M` wide at the object's depth and at least `MIN_HALF_PX`: wide
+      enough to frame its marker on whichever side the marker faces the camera. The
+      scene's 6 cm tags sit 4.1 cm off the cups' axis, so a tag's corner is at most
+      5.9 cm from the centre; 6.5 cm leaves room for the nearer corners' perspective
+      (tests/ui/test_camera_outlines.py checks it on rendered frames).
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from typing import Any
 from schemas.camera import CameraInfo, Pose
 from schemas.perception import ObjectObservations
 
-OUTLINE_M = 0.08
+OUTLINE_M = 0.13
 MIN_HALF_PX = 6.0
 
 

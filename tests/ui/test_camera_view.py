@@ -1,4 +1,5 @@
-"""Marker outlines: world points through the camera's pinhole model."""
+"""Marker outlines: world points through the camera's pinhole model (on rendered frames
+with real detections: test_camera_outlines.py)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import math
 
 from schemas.camera import CameraInfo, Pose
 from schemas.perception import ObjectObservation, ObjectObservations
-from services.ui.camera_view import outlines, project
+from services.ui.camera_view import OUTLINE_M, outlines, project
 
 K = (500.0, 0.0, 320.0, 0.0, 500.0, 240.0, 0.0, 0.0, 1.0)
 
@@ -51,5 +52,11 @@ def test_outlines_frame_each_marker_in_view() -> None:
         ),
     )
     assert outlines(info, seen) == [
-        {"object": "cup1", "marker_id": 1, "u": 445.0, "v": 302.5, "half": 10.0}
+        {
+            "object": "cup1",
+            "marker_id": 1,
+            "u": 445.0,
+            "v": 302.5,
+            "half": round(500 * OUTLINE_M / 4, 1),
+        }
     ]

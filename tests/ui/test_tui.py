@@ -112,7 +112,7 @@ def test_a_choice_the_world_made_impossible_is_said_so_not_dropped(fetch_stack: 
             await until(pilot, lambda: model.menu is not None, "menu")
             labels = [e.label for e in model.menu.entries]
             await pilot.press(*str(labels.index("drop")))
-            await until(pilot, lambda: model.menu.title.startswith("drop:"), "drop")
+            await until(pilot, lambda: model.menu.title.startswith("put "), "drop")
             seq = model.menu_seq
             # Someone takes the cup away (told as the robot would): nothing can be dropped.
             lost = Fact(predicate="position", args=("cup1", "nowhere"))
@@ -123,7 +123,7 @@ def test_a_choice_the_world_made_impossible_is_said_so_not_dropped(fetch_stack: 
             screen = screen_text(app)
             assert "no longer possible: action drop" in screen, screen
             assert "what should the robot do?" in screen
-            assert "the cup is now on nowhere" in screen, screen
+            assert "the cup is no longer anywhere known" in screen, screen
             assert "drop" not in [e.label for e in model.menu.entries]
 
     try:

@@ -23,6 +23,7 @@ from playwright.sync_api import Browser, Page, expect
 from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CameraInfo, CompressedImage, Pose, Time
 from schemas.perception import PERCEPTION_OBJECTS, ObjectObservation, ObjectObservations
 from services.runtime.zenoh_bus import ZenohBus
+from services.ui.camera_view import OUTLINE_M
 from tests.cli.processes import Services
 from tests.support.up import Up
 from tests.support.waiting import wait_for
@@ -322,7 +323,9 @@ def test_camera_frames_show_with_the_detected_markers_outlined(
             router.publish(PERCEPTION_OBJECTS, seen)
             rect = page.locator("figure[data-camera=front] rect.marker")
             expect(rect).to_have_count(1)
-            assert [rect.get_attribute(a) for a in ("x", "y", "width")] == ["435", "292.5", "20"]
+            half = round(500 * OUTLINE_M / 2 / 2.0, 1)  # the pinhole model at 2 m
+            expected = [f"{445 - half:g}", f"{302.5 - half:g}", f"{2 * half:g}"]
+            assert [rect.get_attribute(a) for a in ("x", "y", "width")] == expected
             expect(page.locator("figure[data-camera=front] figcaption")).to_have_text(
                 "front, step 7 — markers: cup1"
             )
