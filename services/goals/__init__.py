@@ -10,7 +10,8 @@ Sessions (``services.goals.menu``)
     state's world index, partitions and descriptions are then built once); default: the
     session's own.
 
-    - ``menu.menu -> Menu``: ``title`` (the goal so far in words), ``formula`` (the same
+    - ``menu.menu -> Menu``: ``title`` (the goal so far in words, a sentence where the
+      vocabulary has the action's template), ``formula`` (the same
       as ``action(ref1, ref2, ...)``), ``entries``, ``complete``. Each ``Entry`` has
       ``index``, ``kind`` (``EntryKind.ACTION | REFINE | OTHER | ANY | BACK``, the wire's
       enum), ``label``, ``key`` (what chooses exactly this entry: ``:back``, ``:any``,
@@ -50,7 +51,8 @@ Building blocks
     ``references`` (atoms, ``Reference``, denotation, formulas), ``world`` (the state
     index, ``ObjectSet``), ``partitions`` (partitions and their entropy score),
     ``vocabulary`` (``Vocabulary.load(path, domain)``, ``Vocabulary.default()``),
-    ``words`` (``Describer``), ``goal`` (``compile_goal``, ``formulate``), ``indexes``
+    ``words`` (``Describer``), ``sentences`` (action templates: the menu's title as an
+    instruction), ``goal`` (``compile_goal``, ``formulate``), ``indexes``
     (``StateIndex``, ``IndexCache``), ``trees`` (whole menu trees). Errors derive from
     ``GoalsError``: ``VocabularyError`` (``.file``, ``.key``), ``ChoiceError``,
     ``SessionError``.
