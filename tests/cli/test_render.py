@@ -132,12 +132,12 @@ def test_menus_show_keys_counts_and_what_a_world_change_dropped() -> None:
     view = MenuView(
         session_id="s1",
         revision=3,
-        title="drop: the robot; the cup; a furniture",
+        title="put the cup on a furniture",
         entries=entries,
         dropped=("?t: the red cup [cup1]",),
     )
     assert menu_text(view) == (
-        "[s1 @ revision 3] drop: the robot; the cup; a furniture\n"
+        "[s1 @ revision 3] put the cup on a furniture\n"
         "  no longer possible: ?t: the red cup [cup1]\n"
         "\n"
         "    0  the left shelf  (1)   shelf-left\n"
@@ -146,7 +146,7 @@ def test_menus_show_keys_counts_and_what_a_world_change_dropped() -> None:
         "    b  back"
     )
     offline = msgspec.structs.replace(view, session_id="", dropped=())
-    assert menu_text(offline).splitlines()[0] == "drop: the robot; the cup; a furniture"
+    assert menu_text(offline).splitlines()[0] == "put the cup on a furniture"
 
 
 def test_step_numbers_are_the_executors_across_replans() -> None:
