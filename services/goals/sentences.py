@@ -86,8 +86,14 @@ class ActionTemplate:
     def say(self, words: Sequence[str], quiet: Collection[int]) -> str:
         """The sentence for the arguments' ``words`` (by index); an optional part is left
         out when every argument it names is in ``quiet`` (nothing was chosen for it)."""
+
+        def word(match: re.Match[str]) -> str:
+            # A template loaded without its domain may name an argument the action lacks.
+            index = int(match.group(1))
+            return words[index] if index < len(words) else match.group(0)
+
         said = [
-            _PLACEHOLDER.sub(lambda m: words[int(m.group(1))], part.text)
+            _PLACEHOLDER.sub(word, part.text)
             for part in self.parts
             if not (part.optional and all(i in quiet for i in part.arguments))
         ]

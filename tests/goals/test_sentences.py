@@ -26,6 +26,8 @@ def test_an_optional_part_drops_when_every_argument_in_it_is_quiet() -> None:
     both = ActionTemplate.parse("pour {2}[ from {0} with {1}]")
     assert both.say(["a", "b", "c"], quiet={0}) == "pour c from a with b"  # {1} was chosen
     assert both.say(["a", "b", "c"], quiet={0, 1}) == "pour c"
+    # Unchecked against a domain, a placeholder past the arguments stays as written.
+    assert ActionTemplate.parse("put {1} on {5}").say(["r", "cup"], quiet=()) == "put cup on {5}"
 
 
 @pytest.mark.parametrize(
