@@ -33,8 +33,8 @@ are rejected with the file and the key path named. Layout::
     adjective = false     # the position-0 phrase goes before the noun ("the red cup")
     now = "{0} is now on {1}"        # a fact that became true (a fluent's new value);
                                      # default: "{0} is now " + the position-0 phrase
-    no_longer = "{0} is lost"        # one that became false (a fluent that lost its value
-                                     # for none); default: "{0} is no longer " + phrase 0
+    no_longer = "{0} is lost"        # one that became false (a fluent's old value with
+                                     # no new one); default: "{0} is no longer " + phrase 0
     [symbols.position.values]        # a fluent's new value, by the value's constant or
     robot = "{0} is now in {1}'s hand"   # type (nearest first): its own sentence
 
