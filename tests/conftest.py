@@ -6,10 +6,16 @@ import os
 from collections.abc import Iterator
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 from services.runtime.config import ROUTER_ENV, endpoint, zenoh_config_json
 from services.runtime.zenoh_bus import ZenohBus
 from tests.support.net import free_port
+
+# Properties are checked by their examples, not timed: on a loaded 2-core machine the
+# generation and the examples run slower, which is no failure of the code under test.
+settings.register_profile("refplan", deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("refplan")
 
 
 @pytest.fixture
