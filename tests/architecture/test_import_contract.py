@@ -23,6 +23,8 @@ LIBRARIES: dict[str, frozenset[str]] = {
     "pddl": frozenset(),
     "world": frozenset({"pddl", "runtime"}),
     "scenarios": frozenset({"pddl", "runtime"}),
+    "hpn": frozenset(),
+    "tableclear": frozenset({"hpn", "pddl", "runtime"}),
 }
 PROCESSES = frozenset(
     {"kb", "goals", "planner", "executor", "skills", "recorder", "supervisor", "sim", "perception"}

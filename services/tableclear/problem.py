@@ -1,0 +1,113 @@
+"""The table as a PDDL problem of domains/tableclear/domain.pddl, planned whole by Fast
+Downward, and its plan as primitives with the poses of the world it was planned in."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from services.pddl.compile import compile_task
+from services.pddl.fast_downward import DEFAULT_SEARCH, FastDownward, PlanOutcome
+from services.pddl.model import Domain
+from services.pddl.parser import load_domain, parse_problem
+from services.tableclear.simulation import MoveBase, Pick, Place, Primitive
+from services.tableclear.world import Point, TableWorld, arm_cost, base_cost
+
+DOMAIN_FILE = Path(__file__).resolve().parents[2] / "domains" / "tableclear" / "domain.pddl"
+_END = "slot-end"  # the place after the last slot: nothing is ever placed there
+_HAND = "hand-start"
+
+
+@dataclass(frozen=True, slots=True)
+class WholePlan:
+    outcome: PlanOutcome
+    primitives: tuple[Primitive, ...]
+    cost_mm: int | None
+    reason: str
+    planning_s: float  # wall-clock seconds of writing, translating and searching
+
+
+def _mm(metres: float) -> int:
+    return round(metres * 1000)
+
+
+def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
+    """The problem of ``world`` and the pose of each place it names."""
+    scene = world.scene
+    places: dict[str, Point] = {}
+    cup_place: dict[str, str] = {}
+    for cup, pose in sorted(world.cups.items()):
+        if world.on_tray(cup):
+            continue
+        cup_place[cup] = f"at-{cup}"
+        places[f"at-{cup}"] = pose
+    slots = world.slots()
+    first = world.next_slot()
+    free = [i for i in range(first, len(slots)) if world.free_at(slots[i])] if first is not None else []
+    for index in free:
+        places[f"slot{index}"] = slots[index]
+    places[_HAND] = world.ee
+    stations = range(len(scene.robot.stations_y_m))
+    waiting = sorted(cup_place) + ([world.held] if world.held else [])
+    facts = [f"(base-at st{world.station})", f"(ee-at {_HAND})"]
+    facts.append(f"(holding {world.held})" if world.held else "(hand-empty)")
+    for cup, place in cup_place.items():
+        facts += [f"(on-table {cup})", f"(cup-at {cup} {place})"]
+        facts += [f"(blocks {b} {cup})" for b in world.grasp_blockers(cup)]
+    chain = [f"slot{i}" for i in free] + [_END]
+    if free:
+        facts.append(f"(slot-open {chain[0]})")
+    facts += [f"(next-slot {a} {b})" for a, b in zip(chain, chain[1:], strict=False)]
+    for station in stations:
+        facts += [f"(reaches st{station} {name})" for name, pose in places.items() if world.reaches(station, pose)]
+        facts += [f"(= (base-cost st{station} st{to}) {_mm(base_cost(scene, station, to))})" for to in stations]
+    targets = [name for name in places if name != _HAND]
+    for start, start_pose in places.items():
+        facts += [f"(= (arm-cost {start} {to}) {_mm(arm_cost(scene, start_pose, places[to]))})" for to in targets]
+    facts.append("(= (total-cost) 0)")
+    cups = " ".join(waiting) or ""
+    objects = f"    {cups} - cup\n" if cups else ""
+    objects += f"    {' '.join([*places, _END])} - place\n"
+    objects += f"    {' '.join(f'st{s}' for s in stations)} - station\n"
+    goal = " ".join(f"(on-tray {cup})" for cup in waiting)
+    text = (
+        "(define (problem tableclear-now) (:domain tableclear)\n"
+        f"  (:objects\n{objects}  )\n"
+        "  (:init\n    " + "\n    ".join(facts) + ")\n"
+        f"  (:goal (and {goal} (hand-empty)))\n"
+        "  (:metric minimize (total-cost)))\n"
+    )
+    return text, places
+
+
+class WholePlanner:
+    """Plans the whole task with Fast Downward from a world (one domain parse)."""
+
+    def __init__(self, time_limit_s: float, search: tuple[str, ...] = DEFAULT_SEARCH) -> None:
+        self._domain: Domain = load_domain(DOMAIN_FILE)
+        self._runner = FastDownward()
+        self._time_limit_s = time_limit_s
+        self._search = search
+
+    def plan(self, world: TableWorld) -> WholePlan:
+        started = time.perf_counter()
+        text, places = problem_text(world)
+        problem = parse_problem(text, self._domain, "<tableclear problem>")
+        result = self._runner.run(compile_task(self._domain, problem), self._search, self._time_limit_s)
+        if result.outcome is not PlanOutcome.SOLVED:
+            reason = result.reason or result.outcome.value
+            return WholePlan(result.outcome, (), None, reason, time.perf_counter() - started)
+        primitives: list[Primitive] = []
+        for step in result.steps:
+            match step.action:
+                case "move-base":
+                    primitives.append(MoveBase(int(step.args[1].removeprefix("st"))))
+                case "pick":
+                    primitives.append(Pick(step.args[0], places[step.args[1]]))
+                case "place":
+                    primitives.append(Place(step.args[0], places[step.args[1]]))
+        return WholePlan(result.outcome, tuple(primitives), result.cost, "", time.perf_counter() - started)
+
+    def stop(self) -> None:
+        self._runner.stop()

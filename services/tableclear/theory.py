@@ -1,0 +1,229 @@
+"""The table-clearing task as an HPN theory: fluents computed from the table's geometry
+in the now, and the operators Place, Pick and MoveBase with leveled preconditions.
+
+Fluents:
+- ``In(c, tray)``: the cup's disc lies inside the tray;
+- ``Holding()=c`` (or ``=none``): the cup in the hand;
+- ``ClearX(v, e...)``: no cup but those in ``e`` overlaps the swept volume ``v``, the
+  corridor of a grasp (``grasp:c``, from the cup's current pose) or of a place
+  (``place:slotK``); a held cup has no grasp corridor;
+- ``Reaches(t)``: the arm reaches target ``t`` (a cup or a slot) from the base now.
+
+Levels: ``Place(c, slotK)`` needs the cup's grasp corridor clear at level 0 (so the
+abstract plan orders blockers first), the cup in the hand at 1, and the slot's reach and
+corridor at 2; ``Pick(c)`` needs the hand empty and its corridor clear at 1 and reach at
+2; ``MoveBase`` needs nothing.
+
+Lower bound (admissible): the sum, over the cups the goal wants on the tray and not
+there, of their Place cost (each needs a Place of its own, and costs are those of the
+now), plus a grasp's lift when the goal wants a cup in the hand that is not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from services.hpn.operators import Effect, Fluent, Operator, Precondition
+from services.tableclear.order import PickOrder, score
+from services.tableclear.scene import Rect
+from services.tableclear.world import Point, TableWorld, arm_cost, base_cost
+
+TRAY = "tray"
+NONE = "none"
+FINEST_LEVEL = 2
+
+
+def in_tray(cup: str) -> Fluent:
+    return Fluent("In", (cup, TRAY))
+
+
+def holding(cup: str | None) -> Fluent:
+    return Fluent("Holding", (), cup or NONE)
+
+
+def clear(volume: str, excepted: Iterable[str]) -> Fluent:
+    return Fluent("ClearX", (volume, *sorted(set(excepted))))
+
+
+def reaches(target: str) -> Fluent:
+    return Fluent("Reaches", (target,))
+
+
+def slot_name(index: int) -> str:
+    return f"slot{index}"
+
+
+def clearing_goal(world: TableWorld) -> frozenset[Fluent]:
+    """Every cup of the world on the tray, the hand empty."""
+    return frozenset({*(in_tray(cup) for cup in world.all_cups()), holding(None)})
+
+
+class TableTheory:
+    def __init__(self, order: PickOrder) -> None:
+        self.order = order
+
+    # -- geometry in the now -------------------------------------------------------
+    def target_pose(self, world: TableWorld, target: str) -> Point | None:
+        if target.startswith("slot"):
+            slots = world.slots()
+            index = int(target.removeprefix("slot"))
+            return slots[index] if index < len(slots) else None
+        return world.cups.get(target)
+
+    def volume(self, world: TableWorld, name: str) -> Rect | None:
+        kind, _, target = name.partition(":")
+        pose = self.target_pose(world, target)
+        return None if pose is None or kind not in ("grasp", "place") else world.corridor(pose)
+
+    def holds(self, world: TableWorld, fluent: Fluent) -> bool:
+        match fluent.name:
+            case "In":
+                return world.on_tray(fluent.args[0])
+            case "Holding":
+                return (world.held or NONE) == fluent.value
+            case "ClearX":
+                volume = self.volume(world, fluent.args[0])
+                return volume is None or not world.occupants(volume, frozenset(fluent.args[1:]))
+            case "Reaches":
+                pose = self.target_pose(world, fluent.args[0])
+                return pose is not None and world.reaches(world.station, pose)
+        raise ValueError(f"unknown fluent {fluent}")
+
+    # -- operators -----------------------------------------------------------------
+    def place(self, world: TableWorld, cup: str, slot: int) -> Operator:
+        slot_pose = world.slots()[slot]
+        start = world.cups.get(cup, world.ee)
+        preconditions = [Precondition(holding(cup), 1)]
+        if cup in world.cups:
+            preconditions.append(Precondition(clear(f"grasp:{cup}", [cup]), 0))
+        preconditions += [
+            Precondition(reaches(slot_name(slot)), 2),
+            Precondition(clear(f"place:{slot_name(slot)}", []), 2),
+        ]
+        return Operator("Place", (cup, slot_name(slot)), tuple(preconditions), arm_cost(world.scene, start, slot_pose))
+
+    def pick(self, world: TableWorld, cup: str) -> Operator:
+        pre = (
+            Precondition(holding(None), 1),
+            Precondition(clear(f"grasp:{cup}", [cup]), 1),
+            Precondition(reaches(cup), 2),
+        )
+        return Operator("Pick", (cup,), pre, arm_cost(world.scene, world.ee, world.cups[cup]))
+
+    def move_base(self, world: TableWorld, station: int) -> Operator:
+        return Operator("MoveBase", (f"station{station}",), (), base_cost(world.scene, world.station, station))
+
+    def achievers(self, world: TableWorld, fluent: Fluent, goal: frozenset[Fluent]) -> Iterable[Operator]:
+        slot = world.next_slot()
+        match fluent.name:
+            case "In":
+                cup = fluent.args[0]
+                if slot is not None and (cup in world.cups or world.held == cup):
+                    yield self.place(world, cup, slot)
+            case "Holding":
+                if fluent.value == NONE:
+                    if world.held is not None and slot is not None:
+                        yield self.place(world, world.held, slot)
+                elif fluent.value in world.cups and not world.on_tray(fluent.value):
+                    yield self.pick(world, fluent.value)
+            case "ClearX":
+                volume = self.volume(world, fluent.args[0])
+                if volume is not None and slot is not None:
+                    for cup in world.occupants(volume, frozenset(fluent.args[1:])):
+                        yield self.place(world, cup, slot)
+            case "Reaches":
+                pose = self.target_pose(world, fluent.args[0])
+                if pose is not None:
+                    for station in world.stations_reaching(pose):
+                        yield self.move_base(world, station)
+
+    def rank(self, world: TableWorld, operator: Operator) -> float:
+        """Regression finds the last step first: the cup the pick order wants last."""
+        cup = operator.args[0] if operator.name in ("Place", "Pick") else ""
+        return -score(world, cup, self.order) if cup in world.cups else 0.0
+
+    def regress(self, world: TableWorld, fluent: Fluent, operator: Operator) -> Effect | Fluent:
+        moved = operator.args[0] if operator.name in ("Place", "Pick") else None
+        match fluent.name:
+            case "In":
+                if moved != fluent.args[0]:
+                    return Effect.UNCHANGED
+                return Effect.ACHIEVES if operator.name == "Place" else Effect.CLOBBERS
+            case "Holding":
+                if moved is None:
+                    return Effect.UNCHANGED
+                after = moved if operator.name == "Pick" else NONE
+                return Effect.ACHIEVES if fluent.value == after else Effect.CLOBBERS
+            case "ClearX":
+                return self._regress_clear(world, fluent, operator, moved)
+            case "Reaches":
+                if operator.name != "MoveBase":
+                    return Effect.UNCHANGED
+                station = int(operator.args[0].removeprefix("station"))
+                pose = self.target_pose(world, fluent.args[0])
+                return Effect.ACHIEVES if pose is not None and world.reaches(station, pose) else Effect.CLOBBERS
+        raise ValueError(f"unknown fluent {fluent}")
+
+    def _regress_clear(self, world: TableWorld, fluent: Fluent, operator: Operator, moved: str | None) -> Effect | Fluent:
+        excepted = frozenset(fluent.args[1:])
+        if moved is None or moved in excepted:
+            return Effect.UNCHANGED
+        volume = self.volume(world, fluent.args[0])
+        if volume is None:
+            return Effect.UNCHANGED
+        if operator.name == "Place":
+            slot_pose = self.target_pose(world, operator.args[1])
+            if slot_pose is not None and volume.overlaps_disc(*slot_pose, world.scene.cup_radius_m):
+                return Effect.CLOBBERS
+        if moved in world.occupants(volume):
+            return clear(fluent.args[0], excepted | {moved})
+        return Effect.UNCHANGED
+
+    def consistent(self, world: TableWorld, goal: frozenset[Fluent]) -> bool:
+        held = {f.value for f in goal if f.name == "Holding"}
+        if len(held) > 1 or any(in_tray(cup) in goal for cup in held):
+            return False
+        cups = set(world.all_cups())
+        wanted = {f.args[0] for f in goal if f.name == "In"}
+        if not wanted <= cups:
+            return False
+        if not self._clearable(world, goal, wanted):
+            return False
+        stations: set[int] | None = None
+        for fluent in goal:
+            if fluent.name == "Reaches":
+                pose = self.target_pose(world, fluent.args[0])
+                found = set(world.stations_reaching(pose)) if pose is not None else set()
+                stations = found if stations is None else stations & found
+        return stations is None or bool(stations)
+
+    def _clearable(self, world: TableWorld, goal: frozenset[Fluent], wanted: set[str]) -> bool:
+        """False when a corridor must be clear of a cup still on the table whose In is
+        no longer wanted: a later step of the plan carries it, so it still stands there
+        and only carrying it twice would clear the corridor (never needed: the tray is
+        the only place a cup goes). Likewise for the grasp corridor of a cup still
+        wanted: its Place, earlier in the plan, will want it clear (this lookahead keeps
+        the abstract plan serializable and the search from trying hopeless orders)."""
+        for cup in wanted:
+            if cup in world.cups and not world.on_tray(cup):
+                if any(b not in wanted and not world.on_tray(b) for b in world.grasp_blockers(cup)):
+                    return False
+        for fluent in goal:
+            if fluent.name == "ClearX":
+                volume = self.volume(world, fluent.args[0])
+                if volume is None:
+                    continue
+                blocking = world.occupants(volume, frozenset(fluent.args[1:]))
+                if any(cup not in wanted and not world.on_tray(cup) for cup in blocking):
+                    return False
+        return True
+
+    def lower_bound(self, world: TableWorld, goal: frozenset[Fluent]) -> float:
+        slot = world.next_slot()
+        total = 0.0
+        for fluent in goal:
+            if fluent.name == "In" and not world.on_tray(fluent.args[0]) and slot is not None:
+                total += self.place(world, fluent.args[0], slot).cost
+            elif fluent.name == "Holding" and fluent.value != NONE and world.held != fluent.value:
+                total += 2 * world.scene.robot.lift_m
+        return total
