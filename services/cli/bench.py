@@ -14,17 +14,23 @@ from services.bench import (
     bus_bench,
     faults_bench,
     goals_bench,
+    hpn_bench,
     perception_bench,
     sim_bench,
     steps_bench,
 )
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
+from services.tableclear.optimum import DEFAULT_MAX_CUPS
+from services.tableclear.order import PickOrder
 
 Number = TypeVar("Number", int, float)
 
 NAME = "bench"
-HELP = "Run a benchmark: goal menus, menu steps, the simulation, perception, the bus, the fault campaign."
+HELP = (
+    "Run a benchmark: goal menus, menu steps, the simulation, perception, the bus, "
+    "the fault campaign, table clearing (HPN)."
+)
 
 GOALS_DESCRIPTION = """\
 Goal-menu timings per world size, against Fast Downward's grounding.
@@ -222,6 +228,45 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     faults.add_argument("--json", action="store_true", help="print the rows as JSON")
     faults.set_defaults(_bench=_run_faults)
 
+    hpn = sub.add_parser(
+        "hpn",
+        help="table clearing: HPN vs Fast Downward planning everything, greedy and random",
+        description=hpn_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    hpn.add_argument(
+        "--cups",
+        type=_sizes,
+        default=list(hpn_bench.DEFAULT_CUPS),
+        metavar="N,N,...",
+        help="table sizes (default: "
+        + ",".join(map(str, hpn_bench.DEFAULT_CUPS))
+        + "; 3 is the seed's scene)",
+    )
+    hpn.add_argument("--seed", type=int, default=0, help="scene and random-order seed (default: 0)")
+    hpn.add_argument(
+        "--pick-order",
+        choices=[order.value for order in PickOrder],
+        default=PickOrder.MIN_EE_DISTANCE.value,
+        help="the seed's pick-order heuristic for HPN's ties and the greedy sweep (default: %(default)s)",
+    )
+    hpn.add_argument(
+        "--fd-time-cap-s",
+        type=_positive(float),
+        default=hpn_bench.DEFAULT_FD_TIME_CAP_S,
+        metavar="S",
+        help="CPU seconds of each Fast Downward plan (default: %(default)s)",
+    )
+    hpn.add_argument(
+        "--dp-max-cups",
+        type=_positive(int),
+        default=DEFAULT_MAX_CUPS,
+        metavar="N",
+        help="largest size whose exact optimum is computed (default: %(default)s)",
+    )
+    hpn.add_argument("--json", action="store_true", help="print the figures as JSON")
+    hpn.set_defaults(_bench=_run_hpn)
+
 
 def _names(known: tuple[str, ...]) -> Callable[[str], list[str]]:
     def parse(text: str) -> list[str]:
@@ -269,6 +314,13 @@ def _table(rows: list[dict[str, object]]) -> str:
 def _run_goals(args: argparse.Namespace) -> object:
     return goals_bench.run(
         args.objects, args.seed, args.walks, args.fd_time_cap_s, args.fd_memory_cap_mb,
+        progress=_progress,
+    )  # fmt: skip
+
+
+def _run_hpn(args: argparse.Namespace) -> object:
+    return hpn_bench.run(
+        args.cups, args.seed, PickOrder(args.pick_order), args.fd_time_cap_s, args.dp_max_cups,
         progress=_progress,
     )  # fmt: skip
 

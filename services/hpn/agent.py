@@ -9,7 +9,7 @@ the layers under it when that step changes. A layer none of whose pre-images hol
 replanned (at its level, for its goal) and the layers under it are dropped: the layers
 above still hold, so only this one is redone. When the same subgoal at the same level
 is planned twice with no primitive executed in between, refining is looping and the
-whole tree is replanned from the top goal; when that happens at the top, HPN is stuck.
+whole tree is replanned from the top goal; when that happens twice, HPN is stuck.
 """
 
 from __future__ import annotations
@@ -75,6 +75,7 @@ class Hpn(Generic[W]):
         self._max_expansions = max_expansions
         self._layers: list[_Layer] = []
         self._planned_since_action: set[tuple[int, frozenset[Fluent]]] = set()
+        self._restarted_since_action = False
         self.stats = HpnStats()
 
     @property
@@ -91,6 +92,7 @@ class Hpn(Generic[W]):
         """The caller ran ``operator`` (successfully or not): loops are judged anew."""
         self.stats.executed += 1
         self._planned_since_action.clear()
+        self._restarted_since_action = False
 
     def decide(self, world: W) -> Decision:
         """The next primitive to run in ``world``, Done, or Stuck with the reason."""
@@ -112,7 +114,9 @@ class Hpn(Generic[W]):
                 return Stuck(f"{operator} is concrete at level {layer.level} but not primitive")
             if layer.level >= self._finest:
                 return Stuck(f"{operator} still postpones preconditions at the finest level")
-            stuck = self._plan(world, self._next_level(layer, operator), layer.steps[layer.index].after)
+            stuck = self._plan(
+                world, self._next_level(layer, operator), layer.steps[layer.index].after
+            )
             if stuck is not None:
                 return stuck
         return Stuck(f"no decision after {_MAX_ROUNDS} monitor/refine rounds")
@@ -124,7 +128,11 @@ class Hpn(Generic[W]):
                     layer.level,
                     _texts(layer.goal),
                     tuple(
-                        TreeStep(str(step.operator), step.operator.concrete_at(layer.level), _texts(step.before))
+                        TreeStep(
+                            str(step.operator),
+                            step.operator.concrete_at(layer.level),
+                            _texts(step.before),
+                        )
                         for step in layer.steps
                     ),
                     layer.index,
@@ -147,7 +155,11 @@ class Hpn(Generic[W]):
                 del self._layers[depth:]
                 return Done() if depth == 0 else None
             latest = next(
-                (i for i in range(len(layer.steps) - 1, -1, -1) if regression.satisfied(layer.steps[i].before)),
+                (
+                    i
+                    for i in range(len(layer.steps) - 1, -1, -1)
+                    if regression.satisfied(layer.steps[i].before)
+                ),
                 None,
             )
             if latest is None:
@@ -164,13 +176,16 @@ class Hpn(Generic[W]):
     def _plan(self, world: W, level: int, goal: frozenset[Fluent]) -> Stuck | None:
         key = (level, goal)
         if key in self._planned_since_action:
-            if level == 0 and goal == self._goal:
-                return Stuck(f"the top goal was replanned twice with no action in between: {' & '.join(_texts(goal))}")
+            if self._restarted_since_action:
+                return Stuck(
+                    "went back to the top goal twice with no action in between, "
+                    f"last looping at level {level} on {' & '.join(_texts(goal))}"
+                )
+            self._restarted_since_action = True
             self.stats.restarts += 1
             self._layers.clear()
+            self._planned_since_action.clear()
             level, goal, key = 0, self._goal, (0, self._goal)
-            if key in self._planned_since_action:
-                return Stuck("back at the top twice with no action in between")
         self._planned_since_action.add(key)
         self.stats.plans[level] = self.stats.plans.get(level, 0) + 1
         plan = Regression(self._theory, world, level).plan(goal, self._max_expansions)

@@ -98,7 +98,9 @@ class Regression(Generic[W]):
                 found.append((operator, before))
         return found
 
-    def plan(self, goal: frozenset[Fluent], max_expansions: int = DEFAULT_MAX_EXPANSIONS) -> Plan | NoPlan:
+    def plan(
+        self, goal: frozenset[Fluent], max_expansions: int = DEFAULT_MAX_EXPANSIONS
+    ) -> Plan | NoPlan:
         if not self._theory.consistent(self._world, goal):
             return NoPlan(f"the goal is inconsistent: {_text(goal)}", 0)
         order = itertools.count()

@@ -45,7 +45,8 @@ def generate_scene(base: Scene, cups: int, seed: int) -> Scene:
     if len(poses) < cups:
         raise ValueError(f"{cups} cups do not fit in the start region {region}")
     placements = tuple(
-        CupPlacement(f"cup{i + 1}", round(x, 4), round(y, 4)) for i, (x, y) in enumerate(poses[:cups])
+        CupPlacement(f"cup{i + 1}", round(x, 4), round(y, 4))
+        for i, (x, y) in enumerate(poses[:cups])
     )
     scene = msgspec.structs.replace(base, tray=tray, cups=placements)
     check_scene(scene, f"generated scene of {cups} cups (seed {seed})")
@@ -58,6 +59,8 @@ def _tray_for(base: Scene, slots: int) -> Rect:
     while len(base.slots(tray)) < slots:
         lower = tray.min_y - base.slot_pitch_m
         if lower < base.start_region.max_y:
-            raise ValueError(f"no tray of {slots} slots fits between the start region and the table's edge")
+            raise ValueError(
+                f"no tray of {slots} slots fits between the start region and the table's edge"
+            )
         tray = Rect(tray.min_x, lower, tray.max_x, tray.max_y)
     return tray

@@ -31,7 +31,12 @@ def score(world: TableWorld, cup: str, order: PickOrder) -> float:
             return math.dist(pose, ((tray.min_x + tray.max_x) / 2, (tray.min_y + tray.max_y) / 2))
         case PickOrder.LARGEST_FREE_AREA:
             table = world.scene.table
-            edge = min(pose[0] - table.min_x, table.max_x - pose[0], pose[1] - table.min_y, table.max_y - pose[1])
+            edge = min(
+                pose[0] - table.min_x,
+                table.max_x - pose[0],
+                pose[1] - table.min_y,
+                table.max_y - pose[1],
+            )
             nearest = min((math.dist(pose, p) for p in others), default=math.inf)
             return -min(edge, nearest - world.scene.cup_radius_m)
 

@@ -3,11 +3,13 @@ Downward, and its plan as primitives with the poses of the world it was planned 
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from services.pddl.compile import compile_task
+from services.pddl.errors import PddlError
 from services.pddl.fast_downward import DEFAULT_SEARCH, FastDownward, PlanOutcome
 from services.pddl.model import Domain
 from services.pddl.parser import load_domain, parse_problem
@@ -44,13 +46,20 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
         places[f"at-{cup}"] = pose
     slots = world.slots()
     first = world.next_slot()
-    free = [i for i in range(first, len(slots)) if world.free_at(slots[i])] if first is not None else []
+    free = (
+        [i for i in range(first, len(slots)) if world.free_at(slots[i])]
+        if first is not None
+        else []
+    )
     for index in free:
         places[f"slot{index}"] = slots[index]
     places[_HAND] = world.ee
     stations = range(len(scene.robot.stations_y_m))
     waiting = sorted(cup_place) + ([world.held] if world.held else [])
+    on_tray = sorted(cup for cup in world.cups if cup not in cup_place)
+    # Cups already on the tray are objects too: one may stand in a corridor.
     facts = [f"(base-at st{world.station})", f"(ee-at {_HAND})"]
+    facts += [f"(on-tray {cup})" for cup in on_tray]
     facts.append(f"(holding {world.held})" if world.held else "(hand-empty)")
     for cup, place in cup_place.items():
         facts += [f"(on-table {cup})", f"(cup-at {cup} {place})"]
@@ -58,15 +67,25 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
     chain = [f"slot{i}" for i in free] + [_END]
     if free:
         facts.append(f"(slot-open {chain[0]})")
-    facts += [f"(next-slot {a} {b})" for a, b in zip(chain, chain[1:], strict=False)]
+    facts += [f"(next-slot {a} {b})" for a, b in itertools.pairwise(chain)]
     for station in stations:
-        facts += [f"(reaches st{station} {name})" for name, pose in places.items() if world.reaches(station, pose)]
-        facts += [f"(= (base-cost st{station} st{to}) {_mm(base_cost(scene, station, to))})" for to in stations]
+        facts += [
+            f"(reaches st{station} {name})"
+            for name, pose in places.items()
+            if world.reaches(station, pose)
+        ]
+        facts += [
+            f"(= (base-cost st{station} st{to}) {_mm(base_cost(scene, station, to))})"
+            for to in stations
+        ]
     targets = [name for name in places if name != _HAND]
     for start, start_pose in places.items():
-        facts += [f"(= (arm-cost {start} {to}) {_mm(arm_cost(scene, start_pose, places[to]))})" for to in targets]
+        facts += [
+            f"(= (arm-cost {start} {to}) {_mm(arm_cost(scene, start_pose, places[to]))})"
+            for to in targets
+        ]
     facts.append("(= (total-cost) 0)")
-    cups = " ".join(waiting) or ""
+    cups = " ".join([*waiting, *on_tray])
     objects = f"    {cups} - cup\n" if cups else ""
     objects += f"    {' '.join([*places, _END])} - place\n"
     objects += f"    {' '.join(f'st{s}' for s in stations)} - station\n"
@@ -93,8 +112,14 @@ class WholePlanner:
     def plan(self, world: TableWorld) -> WholePlan:
         started = time.perf_counter()
         text, places = problem_text(world)
-        problem = parse_problem(text, self._domain, "<tableclear problem>")
-        result = self._runner.run(compile_task(self._domain, problem), self._search, self._time_limit_s)
+        try:
+            problem = parse_problem(text, self._domain, "<tableclear problem>")
+            result = self._runner.run(
+                compile_task(self._domain, problem), self._search, self._time_limit_s
+            )
+        except PddlError as error:
+            reason = f"the problem of this world does not check: {error}"
+            return WholePlan(PlanOutcome.ERROR, (), None, reason, time.perf_counter() - started)
         if result.outcome is not PlanOutcome.SOLVED:
             reason = result.reason or result.outcome.value
             return WholePlan(result.outcome, (), None, reason, time.perf_counter() - started)
@@ -107,7 +132,9 @@ class WholePlanner:
                     primitives.append(Pick(step.args[0], places[step.args[1]]))
                 case "place":
                     primitives.append(Place(step.args[0], places[step.args[1]]))
-        return WholePlan(result.outcome, tuple(primitives), result.cost, "", time.perf_counter() - started)
+        return WholePlan(
+            result.outcome, tuple(primitives), result.cost, "", time.perf_counter() - started
+        )
 
     def stop(self) -> None:
         self._runner.stop()

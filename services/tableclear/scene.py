@@ -76,7 +76,10 @@ class Scene(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
         columns = int((tray.max_x - tray.min_x - 2 * margin) // self.slot_pitch_m) + 1
         rows = int((tray.max_y - tray.min_y - 2 * margin) // self.slot_pitch_m) + 1
         return tuple(
-            (tray.max_x - margin - c * self.slot_pitch_m, tray.min_y + margin + r * self.slot_pitch_m)
+            (
+                tray.max_x - margin - c * self.slot_pitch_m,
+                tray.min_y + margin + r * self.slot_pitch_m,
+            )
             for c in range(columns)
             for r in range(rows)
         )
@@ -93,7 +96,9 @@ def check_scene(scene: Scene, source: str) -> None:
     """ValueError naming the cup or the setting that does not fit the table."""
     robot = scene.robot
     if not 0 <= robot.start_station < len(robot.stations_y_m):
-        raise ValueError(f"{source}: robot.start_station {robot.start_station} is not a station index")
+        raise ValueError(
+            f"{source}: robot.start_station {robot.start_station} is not a station index"
+        )
     if not scene.table.contains_disc(
         (scene.tray.min_x + scene.tray.max_x) / 2, (scene.tray.min_y + scene.tray.max_y) / 2, 0.0
     ):
@@ -104,7 +109,9 @@ def check_scene(scene: Scene, source: str) -> None:
             raise ValueError(f"{source}: cup {cup.name!r} is given twice")
         names.add(cup.name)
         if not scene.table.contains_disc(cup.x_m, cup.y_m, scene.cup_radius_m):
-            raise ValueError(f"{source}: cup {cup.name!r} at ({cup.x_m}, {cup.y_m}) is off the table")
+            raise ValueError(
+                f"{source}: cup {cup.name!r} at ({cup.x_m}, {cup.y_m}) is off the table"
+            )
 
 
 def seed_scene() -> Scene:

@@ -98,7 +98,9 @@ def hpn_primitive(world: TableWorld, operator: Operator) -> Primitive:
         case "Pick":
             return Pick(operator.args[0], world.cups[operator.args[0]])
         case "Place":
-            return Place(operator.args[0], world.slots()[int(operator.args[1].removeprefix("slot"))])
+            return Place(
+                operator.args[0], world.slots()[int(operator.args[1].removeprefix("slot"))]
+            )
     raise ValueError(f"{operator} is not a primitive of the table")
 
 
@@ -114,14 +116,18 @@ def _run_hpn(sim: TableSim, order: PickOrder) -> RunResult:
             case Done():
                 return _result(sim, clock, "", failed, sum(hpn.stats.replans.values()))
             case Stuck(reason):
-                return _result(sim, clock, f"stuck: {reason}", failed, sum(hpn.stats.replans.values()))
+                return _result(
+                    sim, clock, f"stuck: {reason}", failed, sum(hpn.stats.replans.values())
+                )
             case Execute(operator):
                 failed += not sim.execute(hpn_primitive(sim.world, operator)).ok
                 hpn.executed(operator)
     return _result(sim, clock, "step budget spent", failed, sum(hpn.stats.replans.values()))
 
 
-def _run_whole(sim: TableSim, planner: WholePlanner, first: WholePlan | None, replan: bool) -> RunResult:
+def _run_whole(
+    sim: TableSim, planner: WholePlanner, first: WholePlan | None, replan: bool
+) -> RunResult:
     clock, failed, replans = _Clock(), 0, 0
     plan = first if first is not None else planner.plan(sim.world)
     clock.add(plan.planning_s, bool(plan.primitives))
@@ -135,12 +141,16 @@ def _run_whole(sim: TableSim, planner: WholePlanner, first: WholePlan | None, re
             if not outcome.ok:
                 failed += 1
                 if not replan:
-                    return _result(sim, clock, f"{primitive} failed: {outcome.reason}", failed, replans)
+                    return _result(
+                        sim, clock, f"{primitive} failed: {outcome.reason}", failed, replans
+                    )
                 break
         if sim.world.cleared():
             return _result(sim, clock, "", failed, replans)
         if not replan:
-            return _result(sim, clock, "the plan ran out, the table is not cleared", failed, replans)
+            return _result(
+                sim, clock, "the plan ran out, the table is not cleared", failed, replans
+            )
         if replans >= MAX_WHOLE_REPLANS:
             return _result(sim, clock, f"{replans} replans, still not cleared", failed, replans)
         replans += 1

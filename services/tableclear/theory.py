@@ -100,7 +100,12 @@ class TableTheory:
             Precondition(reaches(slot_name(slot)), 2),
             Precondition(clear(f"place:{slot_name(slot)}", []), 2),
         ]
-        return Operator("Place", (cup, slot_name(slot)), tuple(preconditions), arm_cost(world.scene, start, slot_pose))
+        return Operator(
+            "Place",
+            (cup, slot_name(slot)),
+            tuple(preconditions),
+            arm_cost(world.scene, start, slot_pose),
+        )
 
     def pick(self, world: TableWorld, cup: str) -> Operator:
         pre = (
@@ -111,9 +116,13 @@ class TableTheory:
         return Operator("Pick", (cup,), pre, arm_cost(world.scene, world.ee, world.cups[cup]))
 
     def move_base(self, world: TableWorld, station: int) -> Operator:
-        return Operator("MoveBase", (f"station{station}",), (), base_cost(world.scene, world.station, station))
+        return Operator(
+            "MoveBase", (f"station{station}",), (), base_cost(world.scene, world.station, station)
+        )
 
-    def achievers(self, world: TableWorld, fluent: Fluent, goal: frozenset[Fluent]) -> Iterable[Operator]:
+    def achievers(
+        self, world: TableWorld, fluent: Fluent, goal: frozenset[Fluent]
+    ) -> Iterable[Operator]:
         slot = world.next_slot()
         match fluent.name:
             case "In":
@@ -161,10 +170,16 @@ class TableTheory:
                     return Effect.UNCHANGED
                 station = int(operator.args[0].removeprefix("station"))
                 pose = self.target_pose(world, fluent.args[0])
-                return Effect.ACHIEVES if pose is not None and world.reaches(station, pose) else Effect.CLOBBERS
+                return (
+                    Effect.ACHIEVES
+                    if pose is not None and world.reaches(station, pose)
+                    else Effect.CLOBBERS
+                )
         raise ValueError(f"unknown fluent {fluent}")
 
-    def _regress_clear(self, world: TableWorld, fluent: Fluent, operator: Operator, moved: str | None) -> Effect | Fluent:
+    def _regress_clear(
+        self, world: TableWorld, fluent: Fluent, operator: Operator, moved: str | None
+    ) -> Effect | Fluent:
         excepted = frozenset(fluent.args[1:])
         if moved is None or moved in excepted:
             return Effect.UNCHANGED
@@ -205,9 +220,10 @@ class TableTheory:
         wanted: its Place, earlier in the plan, will want it clear (this lookahead keeps
         the abstract plan serializable and the search from trying hopeless orders)."""
         for cup in wanted:
-            if cup in world.cups and not world.on_tray(cup):
-                if any(b not in wanted and not world.on_tray(b) for b in world.grasp_blockers(cup)):
-                    return False
+            if cup not in world.cups or world.on_tray(cup):
+                continue
+            if any(b not in wanted and not world.on_tray(b) for b in world.grasp_blockers(cup)):
+                return False
         for fluent in goal:
             if fluent.name == "ClearX":
                 volume = self.volume(world, fluent.args[0])

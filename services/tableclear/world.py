@@ -65,7 +65,9 @@ class TableWorld:
             sorted(
                 name
                 for name, pose in self.cups.items()
-                if name not in ignore and pose[0] < volume.max_x and volume.overlaps_disc(*pose, radius)
+                if name not in ignore
+                and pose[0] < volume.max_x
+                and volume.overlaps_disc(*pose, radius)
             )
         )
 
@@ -81,7 +83,9 @@ class TableWorld:
         if not self.scene.table.contains_disc(*point, radius):
             return False
         return all(
-            math.dist(point, pose) >= 2 * radius for name, pose in self.cups.items() if name not in ignore
+            math.dist(point, pose) >= 2 * radius
+            for name, pose in self.cups.items()
+            if name not in ignore
         )
 
     def next_slot(self) -> int | None:
