@@ -21,6 +21,8 @@ from services.bench import (
 )
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
+from services.runtime.config import ConfigError
+from services.tableclear.config import DEFAULT_CONFIG, load_config
 from services.tableclear.optimum import DEFAULT_MAX_CUPS
 from services.tableclear.order import PickOrder
 
@@ -245,10 +247,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     hpn.add_argument("--seed", type=int, default=0, help="scene and random-order seed (default: 0)")
     hpn.add_argument(
+        "--config",
+        type=Path,
+        default=DEFAULT_CONFIG,
+        metavar="FILE",
+        help="the strategies' TOML configuration (default: domains/tableclear/tableclear.toml)",
+    )
+    hpn.add_argument(
         "--pick-order",
         choices=[order.value for order in PickOrder],
-        default=PickOrder.MIN_EE_DISTANCE.value,
-        help="the seed's pick-order heuristic for HPN's ties and the greedy sweep (default: %(default)s)",
+        default=None,
+        help="the seed's pick-order heuristic for HPN's ties and the greedy sweep "
+        "(default: the configuration's pick_order)",
     )
     hpn.add_argument(
         "--fd-time-cap-s",
@@ -319,10 +329,14 @@ def _run_goals(args: argparse.Namespace) -> object:
 
 
 def _run_hpn(args: argparse.Namespace) -> object:
+    try:
+        config = load_config(args.config)
+    except ConfigError as error:
+        raise BenchError(str(error)) from None
+    order = PickOrder(args.pick_order) if args.pick_order else config.pick_order
     return hpn_bench.run(
-        args.cups, args.seed, PickOrder(args.pick_order), args.fd_time_cap_s, args.dp_max_cups,
-        progress=_progress,
-    )  # fmt: skip
+        args.cups, args.seed, order, args.fd_time_cap_s, args.dp_max_cups, progress=_progress
+    )
 
 
 def _run_steps(args: argparse.Namespace) -> object:

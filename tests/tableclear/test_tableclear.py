@@ -8,6 +8,7 @@ import msgspec
 import pytest
 
 from services.runtime.config import ConfigError
+from services.tableclear.config import load_config
 from services.tableclear.generator import SPARE_SLOTS, generate_scene
 from services.tableclear.optimum import optimal_cost
 from services.tableclear.order import PickOrder, ranked
@@ -151,3 +152,13 @@ def test_the_optimum_is_the_best_of_every_order(seed: int):
     world = TableWorld.initial(generate_scene(seed_scene(), 5, seed))
     assert optimal_cost(world) == pytest.approx(_brute_force(world))
     assert optimal_cost(world, max_cups=4) is None
+
+
+def test_the_pick_order_is_chosen_by_configuration(tmp_path: Path):
+    assert load_config().pick_order is PickOrder.MIN_EE_DISTANCE
+    chosen = tmp_path / "tableclear.toml"
+    chosen.write_text('pick_order = "largest_free_area"\n')
+    assert load_config(chosen).pick_order is PickOrder.LARGEST_FREE_AREA
+    chosen.write_text('pick_order = "nearest"\n')
+    with pytest.raises(ConfigError, match="pick_order"):
+        load_config(chosen)
