@@ -8,6 +8,7 @@ blocks the slots behind it in the same row.
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -72,17 +73,20 @@ class Scene(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     def slots(self, tray: Rect) -> tuple[tuple[float, float], ...]:
         """Place poses on ``tray`` in the order they are filled: farthest column first,
         so that placing never blocks a slot still to fill."""
-        margin = self.cup_radius_m + 0.01
-        columns = int((tray.max_x - tray.min_x - 2 * margin) // self.slot_pitch_m) + 1
-        rows = int((tray.max_y - tray.min_y - 2 * margin) // self.slot_pitch_m) + 1
-        return tuple(
-            (
-                tray.max_x - margin - c * self.slot_pitch_m,
-                tray.min_y + margin + r * self.slot_pitch_m,
-            )
-            for c in range(columns)
-            for r in range(rows)
-        )
+        return _slots(self, tray)
+
+
+@functools.lru_cache(maxsize=64)  # scenes and trays are immutable; planning asks often
+def _slots(scene: Scene, tray: Rect) -> tuple[tuple[float, float], ...]:
+    margin = scene.cup_radius_m + 0.01
+    pitch = scene.slot_pitch_m
+    columns = int((tray.max_x - tray.min_x - 2 * margin) // pitch) + 1
+    rows = int((tray.max_y - tray.min_y - 2 * margin) // pitch) + 1
+    return tuple(
+        (tray.max_x - margin - c * pitch, tray.min_y + margin + r * pitch)
+        for c in range(columns)
+        for r in range(rows)
+    )
 
 
 def load_scene(path: Path) -> Scene:

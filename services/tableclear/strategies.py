@@ -21,7 +21,7 @@ from services.tableclear.simulation import MoveBase, Perturbation, Pick, Place, 
 from services.tableclear.theory import FINEST_LEVEL, TableTheory, clearing_goal
 from services.tableclear.world import TableWorld
 
-MAX_WHOLE_REPLANS = 10
+MAX_WHOLE_REPLANS = 5  # a plan that keeps failing the same way is given up on
 
 
 class Strategy(enum.Enum):

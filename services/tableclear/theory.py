@@ -61,6 +61,34 @@ def clearing_goal(world: TableWorld) -> frozenset[Fluent]:
 class TableTheory:
     def __init__(self, order: PickOrder) -> None:
         self.order = order
+        # The cups in each corridor, for the one world the search plans in (worlds are
+        # immutable; the reference keeps the identity from being reused).
+        self._world: TableWorld | None = None
+        self._in_corridor: dict[str, tuple[str, ...] | None] = {}
+        self._next_slot: int | None = None
+
+    def _remember(self, world: TableWorld) -> None:
+        if world is not self._world:
+            self._world, self._in_corridor, self._next_slot = world, {}, world.next_slot()
+
+    def next_slot(self, world: TableWorld) -> int | None:
+        self._remember(world)
+        return self._next_slot
+
+    def occupants(self, world: TableWorld, volume_name: str) -> tuple[str, ...] | None:
+        """The cups in the named corridor now (None: no such corridor, e.g. a held cup)."""
+        self._remember(world)
+        if volume_name not in self._in_corridor:
+            volume = self.volume(world, volume_name)
+            self._in_corridor[volume_name] = None if volume is None else world.occupants(volume)
+        return self._in_corridor[volume_name]
+
+    def _blocking(
+        self, world: TableWorld, volume_name: str, excepted: Iterable[str]
+    ) -> tuple[str, ...]:
+        found = self.occupants(world, volume_name)
+        skip = set(excepted)
+        return () if found is None else tuple(cup for cup in found if cup not in skip)
 
     # -- geometry in the now -------------------------------------------------------
     def target_pose(self, world: TableWorld, target: str) -> Point | None:
@@ -82,8 +110,7 @@ class TableTheory:
             case "Holding":
                 return (world.held or NONE) == fluent.value
             case "ClearX":
-                volume = self.volume(world, fluent.args[0])
-                return volume is None or not world.occupants(volume, frozenset(fluent.args[1:]))
+                return not self._blocking(world, fluent.args[0], fluent.args[1:])
             case "Reaches":
                 pose = self.target_pose(world, fluent.args[0])
                 return pose is not None and world.reaches(world.station, pose)
@@ -123,7 +150,7 @@ class TableTheory:
     def achievers(
         self, world: TableWorld, fluent: Fluent, goal: frozenset[Fluent]
     ) -> Iterable[Operator]:
-        slot = world.next_slot()
+        slot = self.next_slot(world)
         match fluent.name:
             case "In":
                 cup = fluent.args[0]
@@ -136,9 +163,8 @@ class TableTheory:
                 elif fluent.value in world.cups and not world.on_tray(fluent.value):
                     yield self.pick(world, fluent.value)
             case "ClearX":
-                volume = self.volume(world, fluent.args[0])
-                if volume is not None and slot is not None:
-                    for cup in world.occupants(volume, frozenset(fluent.args[1:])):
+                if slot is not None:
+                    for cup in self._blocking(world, fluent.args[0], fluent.args[1:]):
                         yield self.place(world, cup, slot)
             case "Reaches":
                 pose = self.target_pose(world, fluent.args[0])
@@ -190,7 +216,7 @@ class TableTheory:
             slot_pose = self.target_pose(world, operator.args[1])
             if slot_pose is not None and volume.overlaps_disc(*slot_pose, world.scene.cup_radius_m):
                 return Effect.CLOBBERS
-        if moved in world.occupants(volume):
+        if moved in self._blocking(world, fluent.args[0], ()):
             return clear(fluent.args[0], excepted | {moved})
         return Effect.UNCHANGED
 
@@ -222,20 +248,18 @@ class TableTheory:
         for cup in wanted:
             if cup not in world.cups or world.on_tray(cup):
                 continue
-            if any(b not in wanted and not world.on_tray(b) for b in world.grasp_blockers(cup)):
+            blockers = self._blocking(world, f"grasp:{cup}", (cup,))
+            if any(b not in wanted and not world.on_tray(b) for b in blockers):
                 return False
         for fluent in goal:
             if fluent.name == "ClearX":
-                volume = self.volume(world, fluent.args[0])
-                if volume is None:
-                    continue
-                blocking = world.occupants(volume, frozenset(fluent.args[1:]))
+                blocking = self._blocking(world, fluent.args[0], fluent.args[1:])
                 if any(cup not in wanted and not world.on_tray(cup) for cup in blocking):
                     return False
         return True
 
     def lower_bound(self, world: TableWorld, goal: frozenset[Fluent]) -> float:
-        slot = world.next_slot()
+        slot = self.next_slot(world)
         total = 0.0
         for fluent in goal:
             if fluent.name == "In" and not world.on_tray(fluent.args[0]) and slot is not None:
