@@ -25,6 +25,7 @@ from services.runtime.config import ConfigError
 from services.tableclear.config import DEFAULT_CONFIG, load_config
 from services.tableclear.optimum import DEFAULT_MAX_CUPS
 from services.tableclear.order import PickOrder
+from services.tableclear.strategies import Strategy
 
 Number = TypeVar("Number", int, float)
 
@@ -274,6 +275,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="largest size whose exact optimum is computed (default: %(default)s)",
     )
+    hpn.add_argument(
+        "--strategies",
+        type=_names(tuple(strategy.value for strategy in Strategy)),
+        default=[strategy.value for strategy in Strategy],
+        help="comma-separated strategies (default: " + ",".join(s.value for s in Strategy) + ")",
+    )
     hpn.add_argument("--json", action="store_true", help="print the figures as JSON")
     hpn.set_defaults(_bench=_run_hpn)
 
@@ -334,8 +341,9 @@ def _run_hpn(args: argparse.Namespace) -> object:
     except ConfigError as error:
         raise BenchError(str(error)) from None
     order = PickOrder(args.pick_order) if args.pick_order else config.pick_order
+    strategies = tuple(Strategy(name) for name in args.strategies)
     return hpn_bench.run(
-        args.cups, args.seed, order, args.fd_time_cap_s, args.dp_max_cups, progress=_progress
+        args.cups, args.seed, order, args.fd_time_cap_s, args.dp_max_cups, strategies, _progress
     )
 
 
