@@ -6,7 +6,7 @@ Fluents:
 - ``Holding()=c`` (or ``=none``): the cup in the hand;
 - ``ClearX(v, e...)``: no cup but those in ``e`` overlaps the swept volume ``v``, the
   corridor of a grasp (``grasp:c``, from the cup's current pose) or of a place
-  (``place:slotK``); a held cup has no grasp corridor;
+  (``place:slotK``); a cup held or on the tray has no grasp corridor;
 - ``Reaches(t)``: the arm reaches target ``t`` (a cup or a slot) from the base now.
 
 Levels: ``Place(c, slotK)`` needs the cup's grasp corridor clear at level 0 (so the
@@ -99,9 +99,15 @@ class TableTheory:
         return world.cups.get(target)
 
     def volume(self, world: TableWorld, name: str) -> Rect | None:
+        """The corridor named ``name`` now; None when there is none to keep clear: a
+        cup in the hand, or already on the tray, has no grasp corridor any more."""
         kind, _, target = name.partition(":")
         pose = self.target_pose(world, target)
-        return None if pose is None or kind not in ("grasp", "place") else world.corridor(pose)
+        if pose is None or kind not in ("grasp", "place"):
+            return None
+        if kind == "grasp" and world.on_tray(target):
+            return None
+        return world.corridor(pose)
 
     def holds(self, world: TableWorld, fluent: Fluent) -> bool:
         match fluent.name:

@@ -7,13 +7,16 @@ from pathlib import Path
 import msgspec
 import pytest
 
+from services.bench.hpn_bench import scene_of
 from services.runtime.config import ConfigError
 from services.tableclear.config import load_config
 from services.tableclear.generator import SPARE_SLOTS, generate_scene
 from services.tableclear.optimum import optimal_cost
 from services.tableclear.order import PickOrder, ranked
 from services.tableclear.scene import CupPlacement, load_scene, seed_scene
+from services.tableclear.problem import WholePlanner
 from services.tableclear.simulation import MoveBase, Perturbation, Pick, Place, TableSim
+from services.tableclear.strategies import Strategy, run
 from services.tableclear.world import TableWorld, arm_cost, base_cost
 
 
@@ -162,3 +165,13 @@ def test_the_pick_order_is_chosen_by_configuration(tmp_path: Path):
     chosen.write_text('pick_order = "nearest"\n')
     with pytest.raises(ConfigError, match="pick_order"):
         load_config(chosen)
+
+
+@pytest.mark.parametrize("order", list(PickOrder))
+@pytest.mark.parametrize("cups", [3, 5])
+def test_hpn_clears_the_table_under_every_perturbation(order: PickOrder, cups: int):
+    world = TableWorld.initial(scene_of(cups, 0))
+    planner = WholePlanner(30)  # not run by HPN: only parses the domain
+    for perturbation in Perturbation:
+        result = run(Strategy.HPN, world, perturbation, order, planner)
+        assert result.success, f"{perturbation.value}: {result.reason}"
