@@ -13,8 +13,8 @@ from services.tableclear.config import load_config
 from services.tableclear.generator import SPARE_SLOTS, generate_scene
 from services.tableclear.optimum import optimal_cost
 from services.tableclear.order import PickOrder, ranked
-from services.tableclear.scene import CupPlacement, load_scene, seed_scene
 from services.tableclear.problem import WholePlanner
+from services.tableclear.scene import CupPlacement, load_scene, seed_scene
 from services.tableclear.simulation import MoveBase, Perturbation, Pick, Place, TableSim
 from services.tableclear.strategies import Strategy, run
 from services.tableclear.world import TableWorld, arm_cost, base_cost
