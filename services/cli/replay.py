@@ -18,6 +18,7 @@ from services.pddl import PddlError
 from services.recorder.errors import RecorderError
 from services.replay.decisions import Plan, ReplayResult, describe, replay_decisions
 from services.replay.errors import ReplayError
+from services.runtime.config import ConfigError
 
 NAME = "replay"
 HELP = (
@@ -71,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         files = _overrides(args)
         names = {name: str(getattr(args, name)) for name in files}
         result = replay_decisions(args.recording, files=files, file_names=names)
-    except (ReplayError, PddlError, RecorderError) as error:
+    except (ReplayError, PddlError, RecorderError, ConfigError) as error:
         print(f"refplan replay: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     print(json.dumps(_as_json(result)) if args.json else "\n".join(describe(result)))

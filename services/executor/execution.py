@@ -11,11 +11,13 @@ Rules:
 - A change that the running skill was expected to make is not a disturbance. Any other
   change makes the execution check whether the rest of the plan (the running step
   included) still reaches the goal from the new state; only if it does not is the same
-  goal replanned — at once when no skill runs, else as soon as the running one ends.
+  goal replanned — at once when no skill runs, else as soon as the running one ends (a
+  drive is not cut short: the kb would keep the robot where the drive began); a later
+  change that makes the rest reach the goal again calls that replan off.
 - A failed step is replanned from the state it left.
-- The execution ends as soon as the goal holds, also when the world made it true, and
-  fails with the planner's reason when no plan exists; after `max_replans` replans it
-  gives up.
+- The execution ends as soon as the goal holds, also when the world made it true (then a
+  skill still running is stopped: nothing is left for it to do), and fails with the
+  planner's reason when no plan exists; after `max_replans` replans it gives up.
 - Robot faults (the skill contract): a skill that has not ended (or whose effects have
   not shown) by its deadline in sim time (`SkillBudgets`, counted on `sim/clock`) is
   cancelled and its step failed; a robot whose health token went away and came back
@@ -46,8 +48,9 @@ from schemas.execution import (
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.skills import SkillEvent, SkillStatus
 from services.executor.deadlines import NS_PER_S, SkillBudgets
-from services.pddl import PddlError, Problem, State
-from services.pddl.semantics import effects, is_applicable
+from services.executor.plan_check import plan_reaches_goal
+from services.pddl import Problem, State
+from services.pddl.semantics import is_applicable
 from services.world.facts import from_wire
 from services.world.resolve import ResolvedGoal
 
@@ -83,31 +86,6 @@ class Phase(enum.Enum):
     PLANNING = "planning"  # waiting for a plan reply
     STEPPING = "stepping"  # a plan is in hand; a skill may be running
     DONE = "done"
-
-
-def plan_reaches_goal(
-    steps: tuple[PlanStep, ...],
-    state: State,
-    problem: Problem,
-    goal: ResolvedGoal,
-    *,
-    first_is_running: bool = False,
-) -> str | None:
-    """None if `steps` run from `state` reach `goal`; else why not. A running first step
-    is assumed to complete (its precondition was checked when it was dispatched)."""
-    for index, step in enumerate(steps):
-        action = problem.domain.actions[step.action]
-        try:
-            running = first_is_running and index == 0
-            if not running and not is_applicable(action, step.args, state, problem):
-                return f"step {index + 1} ({step.action} {' '.join(step.args)}) is no longer applicable"
-            adds, deletes = effects(action, step.args, state, problem)
-        except PddlError as error:
-            return f"step {index + 1}: {error}"
-        state = state.apply(adds, deletes)
-    if not goal.holds_in(state, problem):
-        return "the plan no longer ends in the goal"
-    return None
 
 
 @dataclass
@@ -185,7 +163,10 @@ class Execution:
                 )
                 return [Emit(done), *self._finish(GoalReached(revision=revision))]
             by_world = not expected or self.plan is None
-            return self._finish(GoalReached(revision=revision, by_world=by_world))
+            # Someone else reached the goal: the step still running has nothing left to do.
+            running = self.skill_id if self.skill_id and not self.skill_succeeded else ""
+            stop: list[Command] = [CancelSkill(running)] if by_world and running else []
+            return stop + self._finish(GoalReached(revision=revision, by_world=by_world))
         if self.phase is Phase.PLANNING:
             return []  # the reply is checked against the latest state when it comes
         if self.skill_succeeded and self._effects_visible():
@@ -369,6 +350,7 @@ class Execution:
             rest = rest[1:]  # done but its effects were disturbed: judge the rest as it is
         why = plan_reaches_goal(rest, self.state, self.problem, self.goal, first_is_running=running)
         if why is None:
+            self.pending_replan = None  # a later change put back what an earlier one broke
             return []
         if running:
             self.pending_replan = (ReplanReason.PLAN_INVALID, why)

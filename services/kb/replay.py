@@ -15,6 +15,7 @@ from services.kb.knowledge import KnowledgeBase
 from services.kb.service import KbService
 from services.pddl import parse_domain, parse_problem
 from services.runtime.bus import Bus
+from services.world.scene import parse_scene, region_map_of
 
 SERVICE = "kb"
 CONSUMES: tuple[Topic[Any, Any], ...] = (
@@ -30,7 +31,14 @@ AFTER: tuple[str, ...] = ()
 
 
 def build(bus: Bus, files: Mapping[str, str]) -> None:
-    """A kb of the run's initial problem, without journal (replay starts from revision 0)."""
+    """A kb of the run's initial problem, without journal (replay starts from revision 0).
+    A run that carries its scene (the SAPIEN stacks, whose kb runs with `--scene`) gets the
+    scene's region map, so the recorded `perception/objects` place objects again as they
+    did in the run; without a scene, observations are ignored, as by a kb without one."""
     domain = parse_domain(files["domain"], "<recorded domain>")
     problem = parse_problem(files["problem"], domain, "<recorded problem>")
-    KbService(bus, KnowledgeBase(domain, problem)).start()
+    scene = files.get("scene")
+    region_map = (
+        None if scene is None else region_map_of(parse_scene(scene, "<recorded scene>", problem))
+    )
+    KbService(bus, KnowledgeBase(domain, problem), region_map=region_map).start()

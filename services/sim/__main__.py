@@ -56,6 +56,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         help="cameras that render, comma-separated, 'all' or 'none'; ground truth goes "
         "out at the scene cameras' frame steps either way (default: %(default)s)",
     )
+    parser.add_argument(
+        "--disturbances-seen-by",
+        choices=("camera", "report"),
+        default="report",
+        help="who tells the kb what a disturbance (a person moving things) did: 'camera' "
+        "leaves it to perception (the stack runs it and a kb with --scene), 'report' "
+        "sends the new placement to the kb at once, for stacks without a camera "
+        "(default: %(default)s)",
+    )
     add_robot_arguments(
         parser,
         "the simulation journals its clock, inputs and consumed disturbances in <run-dir>/sim and re-simulates them after a restart",
@@ -94,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     from services.sim.world import build_world
 
     started = time.monotonic()
-    robot = SimRobot(Simulation(build_world(scene)))
+    robot = SimRobot(Simulation(build_world(scene)), seen_by=args.disturbances_seen_by)
     journal = RobotJournal(args.run_dir / "sim") if args.run_dir else None
     memory = journal.load() if journal is not None else None
     if memory is not None and memory.inputs:

@@ -8,8 +8,14 @@ It turns the engine's outputs, which say what the physics shows, into facts for 
   holds it, or to the domain's constant `nowhere` (lost to the robot) when it rests in no
   region or was removed - a fluent always has a value, so the kb refuses to drop it; a
   person taking it out of the gripper also empties the arm.
-So no fact goes to the kb that the world does not show, until the perception issue
-makes the camera the source of object positions.
+So no fact goes to the kb that the world does not show.
+
+Who tells the kb what a disturbance did (`seen_by`):
+- `report` (the default, for stacks without a camera): the facts above, at once;
+- `camera`: nobody but the cameras - perception places the moved object through the
+  kb's region map. The robot reports only what it feels itself: an object taken out of
+  its gripper empties the arm, and the object is `nowhere` until a camera places it
+  (the kb never lets perception place a held object).
 
 A restarted simulation resumes by re-simulation: it rebuilds the world and re-applies
 its predecessor's journalled inputs at their steps (PhysX is deterministic from step 0,
@@ -23,6 +29,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Literal
 
 from schemas.disturb import Disturbance
 from schemas.sim import SimInput
@@ -40,6 +47,7 @@ log = logging.getLogger("refplan.sim")
 PLACE_FUNCTION = "position"
 ARM_EMPTY = "arm-empty"
 NOWHERE = "nowhere"  # the household domain's constant base of things lost to the robot
+SeenBy = Literal["camera", "report"]  # who tells the kb what a disturbance did
 
 
 @dataclass
@@ -49,6 +57,7 @@ class SimRobot:
 
     sim: Simulation
     on_input: Callable[[SimInput], None] | None = None
+    seen_by: SeenBy = "report"
     state: State = field(init=False)
     handed_out: int = 0  # inputs of `sim.inputs` given to on_input so far
 
@@ -154,8 +163,12 @@ class SimRobot:
     def _change_facts(self, change: PhysicalChange) -> WorldChange:
         obj, robot = change.object, self.robot_name
         was = self.state.value(PLACE_FUNCTION, (obj,))
-        add = {Fact(PLACE_FUNCTION, (obj, change.base or NOWHERE))}
-        remove: set[Fact] = set()
-        if was == robot and change.base != robot:
+        taken_from_gripper = was == robot and change.base != robot
+        add: set[Fact] = set()
+        if self.seen_by == "report":
+            add.add(Fact(PLACE_FUNCTION, (obj, change.base or NOWHERE)))
+        elif taken_from_gripper:
+            add.add(Fact(PLACE_FUNCTION, (obj, NOWHERE)))  # where it went is the cameras' to say
+        if taken_from_gripper:
             add.add(Fact(ARM_EMPTY, (robot,)))
-        return WorldChange(change.disturbance_id, frozenset(add), frozenset(remove))
+        return WorldChange(change.disturbance_id, frozenset(add))

@@ -8,7 +8,8 @@ Rules:
 - The robot's outputs leave in order through an outbox: a kb update (a disturbance's
   change, a skill's effects) is sent in the background and acknowledged before anything
   after it, so a skill's effects reach the kb before its SUCCEEDED event is published,
-  while the clock keeps running.
+  while the clock keeps running. A disturbance with no facts (the cameras will tell the
+  kb, services/sim/robot.py) sends nothing and is consumed at once.
 - A kb that does not answer (restarting, paused) is asked again until it does or, for a
   skill's effects, until the skill's deadline (the call's `deadline_ns`, else
   `effects_patience_ns` after the skill ended) has passed in sim time: then the skill
@@ -173,6 +174,10 @@ class RobotServer:
 
     def _outgoing(self, output: Output) -> _Outgoing:
         match output:
+            case WorldChange(disturbance_id=name, add=add, remove=remove) if not (add or remove):
+                log.info("disturbance %s at step %d: left to the cameras", name, self.robot.step)
+                self._fired(name)
+                return _Outgoing(output, None)
             case WorldChange(disturbance_id=name, add=add, remove=remove):
                 log.info(
                     "disturbance %s at step %d: %s",
@@ -233,13 +238,10 @@ class RobotServer:
         self.sending = None
         head = self.outbox[0]
         head.update = None
-        if isinstance(head.output, WorldChange) and self.journal is not None:
+        if isinstance(head.output, WorldChange):
             # Consumed once the kb has it: a crash before this fires it again (a move to
             # the same place changes nothing), never loses it.
-            fired = DisturbanceFired(
-                disturbance_id=head.output.disturbance_id, step=self.robot.step
-            )
-            self.journal.append(fired)
+            self._fired(head.output.disturbance_id)
         if self.world.apply(delta):
             self.robot.world_changed(self.world.state)
         self._pump()
@@ -255,6 +257,12 @@ class RobotServer:
         else:
             self.outbox.popleft()  # a disturbance the kb will not take did not happen
         self._pump()
+
+    def _fired(self, disturbance_id: str) -> None:
+        if self.journal is not None:
+            self.journal.append(
+                DisturbanceFired(disturbance_id=disturbance_id, step=self.robot.step)
+            )
 
     def _check_effects_deadline(self) -> None:
         if self.sending is None or not self.outbox:

@@ -6,6 +6,7 @@ from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
 from schemas.execution import GoalFailed, GoalReached, Replanned, ReplanReason
 from schemas.goals import ActionGoal, ArgumentChoice, PddlGoal
 from schemas.plans import PlanOutcome
+from services.executor.execution import Phase
 from services.pddl import Fact
 from tests.executor.loop import Loop
 
@@ -65,6 +66,25 @@ def test_a_disturbance_that_makes_the_goal_true_ends_the_run_at_once() -> None:
     events = loop.run()
     assert isinstance(events[-1], GoalReached) and events[-1].by_world
     assert len(loop.calls) == 1, "only the first step had been dispatched"
+    assert loop.cancels == [loop.calls[0].skill_id], "... and it is stopped: nothing left to do"
+
+
+def test_a_change_undone_before_the_running_step_ends_calls_the_replan_off() -> None:
+    """The cup leaves the shelf the robot drives to (the grasp would fail: replan pending),
+    then is put back before the approach ends: the plan goes on as it was."""
+    loop = Loop(CUP_ON_TABLE)
+    loop._do(loop.execution.start())
+    for shelf in ("shelf-right", "shelf-left"):
+        loop.kb.apply([Fact("position", ("cup1", shelf))])
+        assert loop.execution.on_world(loop.kb.state, loop.kb.revision, expected=False) == []
+        if shelf == "shelf-right":
+            assert loop.execution.pending_replan is not None
+    assert loop.execution.pending_replan is None
+    while loop.execution.phase is not Phase.DONE:
+        loop.tick()
+    events = loop.events
+    assert not [e for e in events if isinstance(e, Replanned)]
+    assert len(loop.calls) == ORIGINAL_PLAN and isinstance(events[-1], GoalReached)
 
 
 def test_an_impossible_goal_fails_fast_with_the_planners_reason() -> None:
