@@ -46,10 +46,13 @@ def run_goal(tmp_path: Path, cameras: str) -> tuple[subprocess.CompletedProcess[
 
 
 def record_fixture(out: Path = FIXTURE) -> None:
-    """The paper's disturbed fetch-cup goal on the SAPIEN stack, no camera rendering (the
-    ground truth still goes out at the cameras' frame steps): small enough to commit."""
+    """The paper's disturbed fetch-cup goal on the SAPIEN stack, with the pantry camera
+    rendering: the kb learns where the person put the cup only from its frames (through
+    perception), so the recording holds the observations decision replay feeds the kb.
+    The kitchen camera stays off (it only confirms the drop), so the file stays small
+    enough to commit."""
     with tempfile.TemporaryDirectory(dir=REPO / "recordings", prefix=".fixture-") as tmp:
-        goal, recording, _ = run_goal(Path(tmp), cameras="none")
+        goal, recording, _ = run_goal(Path(tmp), cameras="pantry")
         assert goal.returncode == 0, goal.stdout + goal.stderr
         shutil.copyfile(recording, out)
     print(f"wrote {out} ({out.stat().st_size} bytes)", file=sys.stderr)

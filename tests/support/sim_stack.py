@@ -12,13 +12,23 @@ SHIPPED = REPO / "deploy" / "stacks" / "sim.toml"
 
 
 def sim_stack(
-    tmp_path: Path, cameras: str = "pantry", rate: str = "max", *, scripted: bool = True
+    tmp_path: Path,
+    cameras: str = "pantry",
+    rate: str = "max",
+    *,
+    scripted: bool = True,
+    script: str = "",
 ) -> Path:
     """A copy of deploy/stacks/sim.toml whose simulation runs at `rate` and renders
     `cameras` (comma-separated, 'all' or 'none'); without the scripted disturbance if not
-    `scripted` (an empty script in `tmp_path`)."""
+    `scripted` (an empty script in `tmp_path`), or with `script` (a disturbance script's
+    TOML text) in its place."""
     extra = ["--rate", rate, "--cameras", cameras]
-    if not scripted:
+    if script:
+        path = tmp_path / "disturbances.toml"
+        path.write_text(script)
+        extra += ["--disturbances", str(path)]
+    elif not scripted:
         empty = tmp_path / "no-disturbances.toml"
         empty.write_text("# no scripted disturbance: the test makes its own\n")
         extra += ["--disturbances", str(empty)]
