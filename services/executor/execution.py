@@ -13,7 +13,10 @@ Rules:
   included) still reaches the goal from the new state; only if it does not is the same
   goal replanned — at once when no skill runs, else as soon as the running one ends (a
   drive is not cut short: the kb would keep the robot where the drive began); a later
-  change that makes the rest reach the goal again calls that replan off.
+  change that makes the rest reach the goal again calls that replan off. A change a
+  camera saw (news to the robot) that falsifies the running step's precondition stops
+  that skill and replans at once: it cannot succeed (a robot that reports a change itself
+  fails its own skill).
 - A failed step is replanned from the state it left.
 - The execution ends as soon as the goal holds, also when the world made it true (then a
   skill still running is stopped: nothing is left for it to do), and fails with the
@@ -47,8 +50,9 @@ from schemas.execution import (
 )
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.skills import SkillEvent, SkillStatus
+from schemas.world import DeltaCause, WorldDelta
 from services.executor.deadlines import NS_PER_S, SkillBudgets
-from services.executor.plan_check import plan_reaches_goal
+from services.executor.plan_check import plan_reaches_goal, step_applicable
 from services.pddl import Problem, State
 from services.pddl.semantics import is_applicable
 from services.world.facts import from_wire
@@ -145,9 +149,12 @@ class Execution:
             return []
         return self._finish(GoalFailed(outcome=outcome, reason=reason))
 
-    def on_world(self, state: State, revision: int, expected: bool) -> list[Command]:
+    def on_world(
+        self, state: State, revision: int, expected: bool, *, perceived: bool = False
+    ) -> list[Command]:
         """A new kb revision; `expected`: every change was an effect of this execution's
-        running skill (the caller checks the delta's skill id)."""
+        running skill (the caller checks the delta's skill id); `perceived`: the change
+        is what a camera saw, news the robot does not have."""
         self.state, self.revision = state, revision
         if self.phase is Phase.DONE:
             return []
@@ -173,7 +180,12 @@ class Execution:
             return self._step_done()
         if expected:
             return []
-        return self._check_rest()
+        return self._check_rest(perceived)
+
+    def on_delta(self, state: State, revision: int, delta: WorldDelta) -> list[Command]:
+        """`on_world` for the kb's `delta` that led to `state` at `revision`."""
+        perceived = delta.cause is DeltaCause.PERCEPTION
+        return self.on_world(state, revision, delta.expected, perceived=perceived)
 
     def on_skill_event(self, event: SkillEvent) -> list[Command]:
         if self.phase is Phase.DONE:
@@ -341,11 +353,13 @@ class Execution:
         self.pending_replan = None
         return [Emit(failed), *self._replan(ReplanReason.STEP_FAILED, reason)]
 
-    def _check_rest(self) -> list[Command]:
+    def _check_rest(self, perceived: bool) -> list[Command]:
         """After a disturbance: keep the plan if its rest still reaches the goal."""
         assert self.plan is not None
         rest = self.plan.steps[self.index :]
         running = bool(self.skill_id) and not self.skill_succeeded
+        if running and perceived and not step_applicable(rest[0], self.state, self.problem):
+            return self._stop_doomed_step()
         if self.skill_succeeded:
             rest = rest[1:]  # done but its effects were disturbed: judge the rest as it is
         why = plan_reaches_goal(rest, self.state, self.problem, self.goal, first_is_running=running)
@@ -359,6 +373,15 @@ class Execution:
             self.index += 1
             self.skill_id, self.skill_succeeded, self.deadline_ns = "", False, None
         return self._replan(ReplanReason.PLAN_INVALID, why)
+
+    def _stop_doomed_step(self) -> list[Command]:
+        """A camera saw the running step's precondition go (the cup left the shelf the
+        grasp reaches into): the robot does not know, and its skill cannot succeed; stop
+        it and replan now rather than when it has failed by itself."""
+        stopped, what = self.skill_id, self._step_text()
+        self.skill_id, self.deadline_ns = "", None
+        detail = f"{what} stopped: its precondition no longer holds at revision {self.revision}"
+        return [CancelSkill(stopped), *self._replan(ReplanReason.PLAN_INVALID, detail)]
 
     def _replan(self, reason: ReplanReason, detail: str) -> list[Command]:
         self.pending_replan = None

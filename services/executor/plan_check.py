@@ -32,3 +32,12 @@ def plan_reaches_goal(
     if not goal.holds_in(state, problem):
         return "the plan no longer ends in the goal"
     return None
+
+
+def step_applicable(step: PlanStep, state: State, problem: Problem) -> bool:
+    """Whether `step`'s precondition holds in `state` (False if it cannot be judged)."""
+    action = problem.domain.actions[step.action]
+    try:
+        return is_applicable(action, step.args, state, problem)
+    except PddlError:
+        return False

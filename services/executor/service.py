@@ -228,8 +228,7 @@ class ExecutorService:
             execution.input_ns = delta.stamp_ns or None
             try:
                 self._run(
-                    execution,
-                    execution.on_world(self.world.state, self.world.revision, delta.expected),
+                    execution, execution.on_delta(self.world.state, self.world.revision, delta)
                 )
             finally:
                 execution.input_ns = None

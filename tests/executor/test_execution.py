@@ -6,7 +6,7 @@ from schemas.disturb import AtStep, Disturbance, MoveObject, OnSkill
 from schemas.execution import GoalFailed, GoalReached, Replanned, ReplanReason
 from schemas.goals import ActionGoal, ArgumentChoice, PddlGoal
 from schemas.plans import PlanOutcome
-from services.executor.execution import Phase
+from services.executor.execution import CancelSkill, Emit, Phase, RequestPlan
 from services.pddl import Fact
 from tests.executor.loop import Loop
 
@@ -133,3 +133,43 @@ def test_cancel_ends_the_execution_and_stops_the_running_skill() -> None:
     assert loop.robot.running is None, "the robot was told to stop"
     assert loop.kb.revision == 0, "a cancelled skill has no effects"
     assert loop.execution.cancel() == []
+
+
+def _grasp_running() -> tuple[Loop, str]:
+    loop = Loop(CUP_ON_TABLE)
+    loop._do(loop.execution.start())
+    while not (loop.execution.index == 1 and loop.execution.skill_id):
+        loop.tick()
+    loop.kb.apply([Fact("position", ("cup1", "shelf-right"))])
+    loop.robot.world_changed(loop.kb.state)
+    return loop, loop.execution.skill_id
+
+
+def test_a_change_the_camera_saw_that_dooms_the_running_grasp_stops_it_and_replans() -> None:
+    """The camera sees the cup leave the shelf while the robot reaches for it: the grasp
+    cannot succeed, and the robot does not know; the grasp is stopped and the same goal
+    replanned on that delta, not once the grasp has failed by itself."""
+    loop, grasp = _grasp_running()
+    state, revision = loop.kb.state, loop.kb.revision
+    commands = loop.execution.on_world(state, revision, expected=False, perceived=True)
+    assert commands[0] == CancelSkill(grasp)
+    (replan,) = [c.event for c in commands if isinstance(c, Emit)]
+    assert isinstance(replan, Replanned) and replan.reason is ReplanReason.PLAN_INVALID
+    assert replan.detail == (
+        "(grasp omnirob cup1 shelf-left) stopped: its precondition no longer holds at revision 2"
+    )
+    assert isinstance(commands[-1], RequestPlan)
+    loop._do(commands)
+    while loop.execution.phase is not Phase.DONE:
+        loop.tick()
+    assert loop.cancels == [grasp] and isinstance(loop.events[-1], GoalReached)
+    assert [(c.action, c.args[-1]) for c in loop.calls[2:4]] == [
+        ("approach", "pantry"),
+        ("grasp", "shelf-right"),
+    ]
+
+
+def test_a_change_the_robot_reported_leaves_its_running_skill_to_fail_by_itself() -> None:
+    loop, _ = _grasp_running()
+    state, revision = loop.kb.state, loop.kb.revision
+    assert loop.execution.on_world(state, revision, expected=False) == []

@@ -10,9 +10,13 @@ import msgspec
 import numpy as np
 import pytest
 
-from schemas.disturb import Disturbance
+from schemas.disturb import Disturbance, MoveObject
 from schemas.skills import SkillStatus
+from services.pddl import Fact
 from services.sim.engine import Simulation, WorldChange
+from services.sim.robot import SimRobot
+from services.world.robot import Output
+from services.world.robot import WorldChange as RobotChange
 from tests.sim.support import REPO, fetch_cup, run_skill
 
 pytestmark = pytest.mark.integration
@@ -73,3 +77,33 @@ def test_the_cup_from_the_other_shelf_reaches_the_dining_table(sim: Simulation) 
     assert sim.base_of("cup1") == "dining-table"
     cup = sim.world.object_pose("cup1")
     assert cup is not None and cup.p[2] == pytest.approx(0.72 + 0.06, abs=0.005)
+
+
+def test_with_cameras_the_robot_reports_only_what_its_gripper_feels() -> None:
+    """`--disturbances-seen-by camera`: a move of the cup gives the kb no facts (the
+    cameras will); a person taking it out of the gripper empties the arm and leaves the cup
+    `nowhere` until a camera places it. `report` sends the placement at once."""
+
+    def move(robot: SimRobot, to: str) -> list[Output]:
+        change = MoveObject(object="cup1", to=to)
+        robot.disturb(Disturbance(disturbance_id=f"to-{to}", change=change))
+        return robot.advance()
+
+    def cup_at(base: str) -> Fact:
+        return Fact("position", ("cup1", base))
+
+    camera = SimRobot(fetch_cup(), seen_by="camera")
+    assert move(camera, "shelf-right") == [RobotChange("to-shelf-right", frozenset())]
+    held = camera.state.apply(
+        {cup_at("omnirob")}, {cup_at("shelf-left"), Fact("arm-empty", ("omnirob",))}
+    )
+    camera.world_changed(held)
+    assert move(camera, "shelf-left") == [
+        RobotChange(
+            "to-shelf-left", frozenset({cup_at("nowhere"), Fact("arm-empty", ("omnirob",))})
+        )
+    ]
+    report = SimRobot(fetch_cup())
+    assert move(report, "shelf-right") == [
+        RobotChange("to-shelf-right", frozenset({cup_at("shelf-right")}))
+    ]

@@ -16,12 +16,22 @@ import msgspec
 import pytest
 
 from schemas.sim import SimInput, SimTruth
+from schemas.world import DeltaCause, WorldDelta
 from services.replay.resim import resim_recording
 from tests.replay.rewrite import messages_of, write_recording
 from tests.sim.sim_runs import FIXTURE
 
 pytestmark = pytest.mark.integration
 FRAME_STEPS = 50  # the scene's cameras: 2 Hz at dt 0.01 s
+# What decision replay feeds from the fixture (re-recording it changes the clock's and the
+# camera's counts): the pantry camera's observations among them.
+SIM_FIXTURE_FED = {
+    "sim/clock": 1040,
+    "perception/objects": 98,
+    "executor/goal": 1,
+    "kb/update": 6,
+    "sim/skill/events": 14,
+}
 
 
 def rewritten(tmp_path: Path, topic: str, change: object) -> Path:
@@ -51,16 +61,29 @@ def test_the_committed_recording_re_simulates_bit_exact() -> None:
     truths = sum(1 for key, _ in messages_of(FIXTURE)[0] if key.endswith("/sim/truth"))
     assert result["same"] and result["difference"] is None
     assert result["frames"] == truths > 100
-    assert result["inputs"] == 8  # the scripted disturbance and seven skill calls
+    # The scripted disturbance, seven skill calls and the cancel of the doomed grasp.
+    assert result["inputs"] == 9
 
 
 def test_the_committed_recording_is_re_decided_to_the_same_plans() -> None:
     """Decision replay of the SAPIEN run too: the kb, planner and executor rebuilt from
-    its metadata, fed its inputs, start the same plans step for step."""
+    its metadata, fed its inputs, start the same plans step for step. The kb learns where
+    the person put the cup only from the recorded camera observations (the simulation
+    reported no disturbance), so the replan at revision 2 is perception's."""
     from services.replay.decisions import replay_decisions
 
+    deltas = [
+        msgspec.json.decode(payload, type=WorldDelta)
+        for key, payload in messages_of(FIXTURE)[0]
+        if key.endswith("/kb/delta")
+    ]
+    assert not [d for d in deltas if d.source.startswith("disturbance")]
+    assert [d.revision for d in deltas if d.cause is DeltaCause.PERCEPTION] == [2]
     result = replay_decisions(FIXTURE)
     assert result.same and len(result.replayed) == 2, (result.replies_differ, result.diverged)
+    assert [p.revision for p in result.replayed] == [0, 2]
+    assert result.replayed[1].steps[0] == ("approach", ("omnirob", "shelf-right", "pantry"))
+    assert result.fed == SIM_FIXTURE_FED
 
 
 def test_an_input_one_step_late_is_caught_at_the_first_frame_after_it(tmp_path: Path) -> None:

@@ -1,7 +1,8 @@
 """The SAPIEN stack as a new user runs it: `refplan up --stack deploy/stacks/sim.toml` (the
 simulation at --rate max, one camera rendering) and the README's goal command. With the
-shipped disturbance the first grasp fails for the physical reason, the executor replans,
-and the robot puts the cup on the dining table - in the physics, not only in the kb."""
+shipped disturbance (the cup moved as the grasp starts) the pantry camera sees the cup on
+the other shelf, the executor stops the doomed grasp and replans, and the robot puts the
+cup on the dining table - in the physics, not only in the kb."""
 
 from __future__ import annotations
 
@@ -135,8 +136,9 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Run]:
 def test_the_goal_command_reaches_the_goal_after_a_replan(run: Run) -> None:
     out = run.goal.stdout
     assert run.goal.returncode == 0, out + run.goal.stderr + run.up.output()
-    assert "failed" in out and "no object within 3 cm of the gripper (cup1 is 1.40 m away)" in out
-    assert "replanning" in out and "(grasp omnirob cup1 shelf-right)" in out
+    stopped = "(grasp omnirob cup1 shelf-left) stopped: its precondition no longer holds"
+    assert f"@0 at revision 2: plan_invalid: {stopped}" in out, out
+    assert "(grasp omnirob cup1 shelf-right)" in out
     assert out.rstrip().endswith("reached at revision 7"), out
 
 
@@ -150,6 +152,8 @@ def test_the_cup_stands_on_the_dining_table_in_the_physics(run: Run) -> None:
 
 
 def test_skill_events_tell_the_physical_story(run: Run) -> None:
+    """The grasp into the emptied shelf ends cancelled (by the executor, on the camera's
+    delta), not by reaching an empty spot."""
     ended = [
         (e.action, e.args[2], e.status)
         for e in run.seen.events
@@ -164,6 +168,8 @@ def test_skill_events_tell_the_physical_story(run: Run) -> None:
         ("approach", "kitchen", SkillStatus.SUCCEEDED),
         ("drop", "dining-table", SkillStatus.SUCCEEDED),
     ]
+    failed = [e.reason for e in run.seen.events if e.status is SkillStatus.FAILED]
+    assert failed == ["cancelled"]
 
 
 def test_inputs_go_out_with_their_steps_in_order(run: Run) -> None:
