@@ -16,7 +16,7 @@ from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL
 from schemas.goals import GOALS_MENU, GOALS_SESSION, GOALS_SESSION_OWNER
 from schemas.health import HEALTH
 from schemas.log import LOG
-from schemas.perception import PERCEPTION_OBJECTS
+from schemas.perception import PERCEPTION_OBJECTS, PERCEPTION_SCENE
 from schemas.plans import PLANNER_PLAN
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
@@ -40,6 +40,7 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     SIM_TF,
     SIM_SCENE,
     PERCEPTION_OBJECTS,
+    PERCEPTION_SCENE,
     KB_STATE,
     KB_DELTA,
     KB_QUERY,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from schemas.base import Message, Topic
 from schemas.camera import Pose
+from schemas.scene3d import SceneUpdate
 
 
 class ObjectObservation(Message, frozen=True, kw_only=True):
@@ -30,4 +31,9 @@ PERCEPTION_OBJECTS: Topic[ObjectObservations, None] = Topic(
     "perception/objects",
     ObjectObservations,
     doc="world-frame object poses from markers, with uncertainty",
+)
+PERCEPTION_SCENE: Topic[SceneUpdate, None] = Topic(
+    "perception/scene",
+    SceneUpdate,
+    doc="each frame's detections as boxes in the world frame (for viewers; never decided on)",
 )

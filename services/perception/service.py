@@ -8,6 +8,8 @@ Rules:
   (`failed_frames`) and skipped; the service goes on with the next.
 - An unknown marker id is ignored, with one log line per id over the service's life.
 - The observations carry the image's stamp and step (sim time), never the wall clock.
+- Each frame's detections also go out as boxes for Foxglove's 3D panel
+  (`perception/scene`, services/perception/scene3d.py).
 """
 
 from __future__ import annotations
@@ -17,9 +19,10 @@ import time
 from dataclasses import dataclass, field
 
 from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CameraInfo, CompressedImage
-from schemas.perception import PERCEPTION_OBJECTS, ObjectObservations
+from schemas.perception import PERCEPTION_OBJECTS, PERCEPTION_SCENE, ObjectObservations
 from services.perception.estimator import BadFrame, Estimator
 from services.perception.markers import decode_grey
+from services.perception.scene3d import DetectionScene
 from services.runtime.bus import Bus
 
 log = logging.getLogger("refplan.perception")
@@ -47,6 +50,7 @@ class PerceptionService:
         self.infos: dict[str, CameraInfo] = {}
         self.unknown_reported: set[int] = set()
         self.counters = Counters()
+        self.scene = DetectionScene()
 
     def start(self) -> None:
         self.bus.subscribe(CAMERA_INFO, self.on_info)
@@ -85,16 +89,15 @@ class PerceptionService:
                 )
         self.counters.frames += 1
         self.counters.detections += len(estimate.objects)
-        self.bus.publish(
-            PERCEPTION_OBJECTS,
-            ObjectObservations(
-                stamp_ns=image.stamp_ns,
-                camera=camera,
-                step=image.step,
-                objects=estimate.objects,
-                in_view=estimate.in_view,
-            ),
+        observations = ObjectObservations(
+            stamp_ns=image.stamp_ns,
+            camera=camera,
+            step=image.step,
+            objects=estimate.objects,
+            in_view=estimate.in_view,
         )
+        self.bus.publish(PERCEPTION_OBJECTS, observations)
+        self.bus.publish(PERCEPTION_SCENE, self.scene.update(observations))
 
     def _failed(self, what: str) -> None:
         self.counters.failed_frames += 1

@@ -22,6 +22,7 @@ from mcap.well_known import MessageEncoding, SchemaEncoding
 from schemas.camera import CAMERA_IMAGE
 from schemas.catalogue import topic_for_key
 from schemas.jsonschema import json_schema, schema_name
+from schemas.perception import PERCEPTION_SCENE
 from schemas.scene3d import SIM_SCENE, SIM_TF
 from services.recorder.payload import PayloadKind
 from services.recorder.wellknown import (
@@ -43,6 +44,7 @@ WELL_KNOWN = {
     CAMERA_IMAGE.path: (FOXGLOVE_COMPRESSED_IMAGE, COMPRESSED_IMAGE_SCHEMA),
     SIM_TF.path: (FOXGLOVE_FRAME_TRANSFORMS, FRAME_TRANSFORMS_SCHEMA),
     SIM_SCENE.path: (FOXGLOVE_SCENE_UPDATE, SCENE_UPDATE_SCHEMA),
+    PERCEPTION_SCENE.path: (FOXGLOVE_SCENE_UPDATE, SCENE_UPDATE_SCHEMA),
 }
 
 

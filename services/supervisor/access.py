@@ -34,7 +34,7 @@ from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL
 from schemas.goals import GOALS_MENU, GOALS_SESSION, GOALS_SESSION_OWNER
 from schemas.health import HEALTH
 from schemas.log import LOG
-from schemas.perception import PERCEPTION_OBJECTS
+from schemas.perception import PERCEPTION_OBJECTS, PERCEPTION_SCENE
 from schemas.plans import PLANNER_PLAN
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
@@ -74,6 +74,7 @@ OWNERS: dict[str, Access] = {
     SIM_SKILL_CANCEL.path: Access(owners=ROBOT, callers=("executor",)),
     SIM_DISTURB.path: Access(owners=ROBOT, callers=(CLI_USER,)),  # a tester's disturbances
     PERCEPTION_OBJECTS.path: Access(owners=(PERCEPTION,)),
+    PERCEPTION_SCENE.path: Access(owners=(PERCEPTION,)),
     KB_STATE.path: Access(owners=("kb",)),
     KB_DELTA.path: Access(owners=("kb",)),
     KB_QUERY.path: Access(owners=("kb",), callers=(EVERYONE,)),

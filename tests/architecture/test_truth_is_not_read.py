@@ -13,7 +13,9 @@ REPO = Path(__file__).resolve().parents[2]
 DECIDING = ("kb", "goals", "planner", "executor", "skills", "world", "perception", "pddl")
 TRUTH_NAMES = {
     "schemas.sim": frozenset({"SIM_TRUTH", "SimTruth", "ObjectPose"}),
-    "schemas.scene3d": frozenset({"SIM_TF", "SIM_SCENE", "FrameTransforms", "SceneUpdate"}),
+    # Not `SceneUpdate`: perception draws its own detections with it (`perception/scene`);
+    # the simulation's scene is reached only through SIM_SCENE or its key.
+    "schemas.scene3d": frozenset({"SIM_TF", "SIM_SCENE", "FrameTransforms"}),
 }
 TRUTH_KEYS = ("sim/truth", "sim/tf", "sim/scene")
 

@@ -5,27 +5,32 @@ uncertainty that covers the error, and the service's handling of frames it canno
 
 from __future__ import annotations
 
+import json
 import logging
 from collections.abc import Iterator
 
+import msgspec
 import numpy as np
 import pytest
 import sapien  # type: ignore[import-untyped]  # ships no type information
 
 from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CompressedImage, Time
-from schemas.perception import PERCEPTION_OBJECTS, ObjectObservations
+from schemas.perception import PERCEPTION_OBJECTS, PERCEPTION_SCENE, ObjectObservations
+from schemas.scene3d import DeletionType, SceneUpdate
 from services.perception.catalogue import Catalogue
 from services.perception.estimator import Estimator
 from services.perception.marker_pose import estimate
 from services.perception.markers import MarkerDetector, decode_grey
 from services.perception.service import PerceptionService
 from services.perception.transforms import pose_matrix
+from services.recorder.wellknown import FOXGLOVE_SCENE_UPDATE
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 from services.sim.camera import CameraRig, Frame
 from services.sim.truth import truth
 from services.sim.world import SimWorld, build_world
 from services.world.scene import load_scene
 from tests.sim.support import FETCH_CUP
+from tests.support.foxglove import validator
 from tests.support.waiting import wait_for
 
 pytestmark = pytest.mark.integration
@@ -171,6 +176,33 @@ def test_the_service_publishes_per_frame_with_the_images_sim_time(
     assert by_camera["kitchen"].objects == ()  # a frame showing nothing says so
     assert by_camera["pantry"].step == frames[0].step == rig.world.step
     assert by_camera["pantry"].stamp_ns == rig.world.stamp_ns
+
+
+def test_the_detections_are_drawn_for_foxglove_and_replaced_by_the_next_frame(
+    rig: CameraRig, service_rig: Rig
+) -> None:
+    """`perception/scene`: a box where the camera put the cup, valid per Foxglove's
+    SceneUpdate schema; the camera's next frame without the cup deletes it."""
+    drawn: list[SceneUpdate] = []
+    service_rig.client.subscribe(PERCEPTION_SCENE, lambda m, _k: drawn.append(m))
+    put_cup(rig.world, "shelf-left", -3.0, -0.7, 0.0)
+    (pantry,) = [f for f in rig.render_now() if f.camera == "pantry"]
+    service_rig.send(pantry)
+    rig.world.place_object("cup1", sapien.Pose([-1.0, 1.8, 0.06]))  # behind the camera
+    (hidden,) = [f for f in rig.render_now() if f.camera == "pantry"]
+    service_rig.send(hidden)
+    wait_for(lambda: len(drawn) == 2, 5, "one scene update per frame")
+    for update in drawn:
+        validator(FOXGLOVE_SCENE_UPDATE)(json.loads(msgspec.json.encode(update)))
+    (box,) = drawn[0].entities
+    assert box.id == "detection/pantry/cup1" and box.frame_id == "world"
+    seen = service_rig.seen[0].objects[0].pose.position
+    centre = box.cubes[0].pose.position
+    assert (centre.x, centre.y, centre.z) == seen
+    assert drawn[1].entities == ()
+    assert [(d.type, d.id) for d in drawn[1].deletions] == [
+        (DeletionType.MATCHING_ID, "detection/pantry/cup1")
+    ]
 
 
 def test_a_frame_that_does_not_decode_is_logged_counted_and_skipped(
