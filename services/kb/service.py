@@ -182,6 +182,8 @@ class KbService:
                 confirmed = self.sightings.confirm(obj, region_map.confirm_frames)
                 if confirmed is not None:
                     log.info("perception confirms %s", confirmed.describe())
+            elif expected is not None and region_map.entered(point) is None:
+                self._astray(obj, point, frame.camera)
             base = self.tracker.observe(obj, point)
             if base is None:
                 continue
@@ -193,6 +195,23 @@ class KbService:
                 # Not made: the tracker must confirm the move again, not believe it made.
                 self.tracker.believe(obj, place)
         self._missed(frame, shown, stamp_ns)
+
+    def _astray(self, obj: str, point: tuple[float, float, float], camera: str) -> None:
+        """`obj`, expected on a base by a skill, seen in no region: the skill's placement
+        is contradicted once `confirm_frames` frames in a row say so."""
+        assert self.tracker is not None
+        region_map = self.tracker.region_map
+        wrong = self.sightings.astray(obj, region_map.confirm_frames)
+        if wrong is None:
+            return
+        where = ", ".join(f"{v:.2f}" for v in point)
+        source = (
+            f"perception: {obj} seen on no furniture ({where}) by camera {camera!r} in "
+            f"{wrong.astray} frames; contradicts {wrong.describe()}"
+        )
+        self._apply(
+            [Fact(region_map.fluent, (obj, self.unknown_base))], [], DeltaCause.PERCEPTION, source
+        )
 
     def _placeable(self, place: str | None) -> bool:
         """Whether perception may place an object the kb has at `place`: on a region's

@@ -19,6 +19,8 @@ Rules (sim time throughout, from the frames' stamps):
 - A skill's effect on an object's position is an *expectation*: once `confirm_frames`
   observations show the object inside that base's region it is confirmed; a placement
   perception makes elsewhere (or the object lost) contradicts it, and the delta names it.
+  So do `confirm_frames` consecutive observations of it in no region at all (it fell to
+  the floor beside the table): the camera's placement of it is then the unknown base.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ class Expectation:
     base: str
     skill_id: str
     seen: int = 0  # observations inside the base's region so far
+    astray: int = 0  # consecutive observations in no region
 
     def describe(self) -> str:
         return f"skill {self.skill_id}'s (position {self.obj} {self.base})"
@@ -74,8 +77,27 @@ class Sightings:
             return None
         counted = Expectation(
             obj=obj, base=expectation.base, skill_id=expectation.skill_id, seen=expectation.seen + 1
-        )
+        )  # and no longer astray
         if counted.seen < needed:
+            self.expectations[obj] = counted
+            return None
+        del self.expectations[obj]
+        return counted
+
+    def astray(self, obj: str, needed: int) -> Expectation | None:
+        """One observation of `obj` in no region; its expectation once `needed` such
+        observations in a row contradict it, and it is settled."""
+        expectation = self.expectations.get(obj)
+        if expectation is None:
+            return None
+        counted = Expectation(
+            obj=obj,
+            base=expectation.base,
+            skill_id=expectation.skill_id,
+            seen=expectation.seen,
+            astray=expectation.astray + 1,
+        )
+        if counted.astray < needed:
             self.expectations[obj] = counted
             return None
         del self.expectations[obj]

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import sapien  # type: ignore[import-untyped]  # ships no type information
 
-from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CompressedImage, Time
-from schemas.perception import PERCEPTION_OBJECTS, ObjectObservations
+from schemas.camera import CAMERA_IMAGE, CAMERA_INFO, CompressedImage, Pose, Time
+from schemas.perception import PERCEPTION_OBJECTS, ObjectObservation, ObjectObservations
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
 from schemas.world import KB_DELTA, KB_UPDATE, DeltaCause, Fact, StateUpdate, WorldDelta
 from services.kb.knowledge import KnowledgeBase
@@ -240,3 +240,31 @@ def test_a_drop_perception_contradicts_is_corrected_naming_the_skill(loop: Loop)
     (delta,) = loop.perceived()
     assert delta.added == (position("cup1", "shelf-right"),) and not delta.expected
     assert delta.source == "perception: contradicts skill drop-1's (position cup1 dining-table)"
+
+
+def test_a_drop_the_camera_sees_on_no_furniture_ends_nowhere_naming_the_skill(loop: Loop) -> None:
+    """The drop's effect says the table; three frames in a row show the cup beside it, on
+    the floor (observations as perception publishes them): the camera's placement wins."""
+    put_down(loop)
+    beside = ObjectObservation(
+        object="cup1", marker_id=1, pose=Pose(position=(2.0, 0.9, 0.06)), position_sigma_m=0.003
+    )
+    for frames in (1, 2, 3):
+        world = loop.rig.world
+        frame = ObjectObservations(
+            stamp_ns=world.stamp_ns,
+            camera="kitchen",
+            step=world.step,
+            objects=(beside,),
+            in_view=("dining-table",),
+        )
+        loop.client.publish(PERCEPTION_OBJECTS, frame)
+        wait_for(lambda n=frames: len(loop.observed) >= n, 5, "the kb's observations")
+        assert len(loop.perceived()) == (1 if frames == 3 else 0)
+    (delta,) = loop.perceived()
+    assert delta.added == (position("cup1", "nowhere"),) and not delta.expected
+    assert delta.removed == (position("cup1", "dining-table"),)
+    assert delta.source == (
+        "perception: cup1 seen on no furniture (2.00, 0.90, 0.06) by camera 'kitchen' in 3 "
+        "frames; contradicts skill drop-1's (position cup1 dining-table)"
+    )

@@ -22,6 +22,7 @@ import pytest
 
 from schemas.camera import CameraInfo, CompressedImage
 from schemas.clock import CLOCK, Clock
+from schemas.perception import PERCEPTION_SCENE
 from schemas.scene3d import SIM_SCENE, SIM_TF, FrameTransforms, SceneUpdate
 from schemas.sim import SIM_INPUT, SIM_TRUTH, SimInput, SimTruth
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
@@ -67,7 +68,11 @@ class Seen:
             SIM_TF.path: (seen.tf, FrameTransforms),
             SIM_SCENE.path: (seen.scene, SceneUpdate),
         }
-        schemas = {SIM_TF.path: FOXGLOVE_FRAME_TRANSFORMS, SIM_SCENE.path: FOXGLOVE_SCENE_UPDATE}
+        schemas = {
+            SIM_TF.path: FOXGLOVE_FRAME_TRANSFORMS,
+            SIM_SCENE.path: FOXGLOVE_SCENE_UPDATE,
+            PERCEPTION_SCENE.path: FOXGLOVE_SCENE_UPDATE,
+        }
         for message in RecordingScan(recording).messages():
             path = message.channel.topic.split("/", 2)[2]
             if path in schemas:  # valid per Foxglove's own schema, as Foxglove reads it
@@ -220,6 +225,13 @@ def test_the_recording_draws_the_3d_scene_with_foxgloves_schemas(run: Run) -> No
     assert inspect.returncode == 0, inspect.stderr
     channels = {c["topic"].split("/", 2)[2]: c for c in json.loads(inspect.stdout)["channels"]}
     assert channels["sim/tf"]["schema_name"] == "foxglove.FrameTransforms"
+    # The camera's detections: listed as JSON with their schema, drawn as boxes in 3D.
+    assert channels["perception/objects"]["schema_encoding"] == "jsonschema"
+    assert channels["perception/scene"]["schema_name"] == "foxglove.SceneUpdate"
+    assert (
+        channels["perception/scene"]["message_count"]
+        == channels["perception/objects"]["message_count"]
+    )
     assert channels["sim/scene"]["schema_name"] == "foxglove.SceneUpdate"
     assert channels["sim/tf"]["schema_encoding"] == "jsonschema"
     assert channels["sim/tf"]["message_count"] == len(run.seen.truth)
