@@ -2,7 +2,9 @@
 scripted disturbance): the person moves the cup as the first grasp starts, the grasp fails
 for the physical reason, the executor replans and the robot delivers the cup; then the
 person takes the cup away and puts it back on a shelf, which the simulation does and the
-kb follows (the symbolic robot refuses a removal: tests/cli/test_disturb.py)."""
+kb follows (the symbolic robot refuses a removal: tests/cli/test_disturb.py). No camera
+renders here, so the simulation reports the changes (`--disturbances-seen-by report`);
+the cameras' side is tests/sim/test_camera_loop.py."""
 
 from __future__ import annotations
 
@@ -25,7 +27,8 @@ CUP_POSITION = ("state", "--predicate", "position", "--arg", "cup1")
 @pytest.fixture(scope="module")
 def up(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Up]:
     tmp_path = tmp_path_factory.mktemp("sim-disturb")
-    stack = sim_stack(tmp_path, cameras="none", scripted=False)
+    # No camera renders, so the simulation reports what the person did itself.
+    stack = sim_stack(tmp_path, cameras="none", scripted=False, seen_by="report")
     up = Up(tmp_path, stack, services=len(load_stack(stack).services))
     try:
         wait_for(up.all_ready, 120, "the stack's services ready")

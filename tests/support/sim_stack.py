@@ -18,12 +18,16 @@ def sim_stack(
     *,
     scripted: bool = True,
     script: str = "",
+    seen_by: str = "",
 ) -> Path:
     """A copy of deploy/stacks/sim.toml whose simulation runs at `rate` and renders
     `cameras` (comma-separated, 'all' or 'none'); without the scripted disturbance if not
     `scripted` (an empty script in `tmp_path`), or with `script` (a disturbance script's
-    TOML text) in its place."""
+    TOML text) in its place; `seen_by` overrides who tells the kb what a disturbance did
+    (the shipped stack: the cameras; `report` for a stack that renders none)."""
     extra = ["--rate", rate, "--cameras", cameras]
+    if seen_by:
+        extra += ["--disturbances-seen-by", seen_by]
     if script:
         path = tmp_path / "disturbances.toml"
         path.write_text(script)
