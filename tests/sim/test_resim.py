@@ -26,8 +26,8 @@ FRAME_STEPS = 50  # the scene's cameras: 2 Hz at dt 0.01 s
 # What decision replay feeds from the fixture (re-recording it changes the clock's and the
 # camera's counts): the pantry camera's observations among them.
 SIM_FIXTURE_FED = {
-    "sim/clock": 1040,
-    "perception/objects": 98,
+    "sim/clock": 940,
+    "perception/objects": 88,
     "executor/goal": 1,
     "kb/update": 6,
     "sim/skill/events": 14,
@@ -60,7 +60,7 @@ def test_the_committed_recording_re_simulates_bit_exact() -> None:
     result = json.loads(done.stdout)
     truths = sum(1 for key, _ in messages_of(FIXTURE)[0] if key.endswith("/sim/truth"))
     assert result["same"] and result["difference"] is None
-    assert result["frames"] == truths > 100
+    assert result["frames"] == truths > 80  # 2 Hz over the fetch's ~40 s of sim time
     # The scripted disturbance, seven skill calls and the cancel of the doomed grasp.
     assert result["inputs"] == 9
 
