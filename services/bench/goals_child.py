@@ -7,8 +7,9 @@ object with the figures below and nothing else on stdout. It runs in its own pro
 What is timed (wall clock, ``time.perf_counter``; the two totals also in CPU seconds of
 this process, ``reachability_cpu_s`` and ``root_menu_cpu_s``, which do not grow when
 other work shares the machine)
-    ``reachability_s``  lifted relaxed reachability of the initial state
-                        (``services.pddl.reachability.relaxed_reachability``).
+    ``reachability_s``  the menus' reachability of the initial state: lifted relaxed
+                        reachability after the mutex pruning
+                        (``services.goals.reachability.relaxed``).
     ``root_menu_s``     building the session and its root (action) menu, plus, as in the
                         paper's "initial partitions are chosen for all actions", choosing
                         each offered action once to build its first argument menu (then
@@ -31,8 +32,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from services.goals import Entry, EntryKind, GoalMenu, IndexCache, Vocabulary
+from services.goals.reachability import relaxed
 from services.pddl import Problem, load_domain, parse_problem
-from services.pddl.reachability import relaxed_reachability
 from services.scenarios import household
 
 HOUSEHOLD = Path(__file__).resolve().parents[2] / "domains" / "household"
@@ -60,7 +61,7 @@ def measure(objects: int, seed: int, walks: int) -> dict[str, object]:
     problem, vocabulary = load_household(objects, seed)
 
     started, started_cpu = time.perf_counter(), time.process_time()
-    reach = relaxed_reachability(problem)
+    reach = relaxed(problem, problem.init)  # the menus' reachability, mutexes included
     reachability_s = time.perf_counter() - started
     reachability_cpu_s = time.process_time() - started_cpu
 

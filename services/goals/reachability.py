@@ -13,6 +13,12 @@ lifted relaxed exploration of a state. :class:`TypedReachability` answers it fro
 alone (every object of the parameter's type, preconditions ignored); it is the exact
 answer for a domain whose actions have no preconditions, an over-approximation otherwise,
 and what tests use to look at menus without exploration.
+
+:func:`relaxed` prunes further by mutual exclusion: the domain's invariants that hold
+in the state rule out action instances whose precondition, or whose goal (the atoms
+that hold after it), has two facts that cannot hold together (``stack a a``: holding
+``a`` while ``a`` is clear; ``pour b0 b0``: one vessel empty and full at once), as
+inequalities on the actions' parameters (:mod:`services.pddl.mutex`).
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from collections.abc import Sequence, Set
 from typing import Protocol
 
 from services.pddl.model import Problem, State
+from services.pddl.mutex import state_mutexes
 from services.pddl.reachability import relaxed_reachability
 
 Chosen = Sequence[Set[str] | None]
@@ -63,5 +70,9 @@ class TypedReachability:
 
 
 def relaxed(problem: Problem, state: State) -> Reachability:
-    """Lifted relaxed reachability of ``state`` (from ``services.pddl``)."""
-    return relaxed_reachability(problem, state)
+    """Lifted relaxed reachability of ``state`` (from ``services.pddl``), without the
+    action instances the invariants that hold in ``state`` rule out."""
+    from services.goals.mutexes import MutexReachability  # it builds on this module
+
+    inner = relaxed_reachability(problem, state)
+    return MutexReachability(inner, problem, state_mutexes(problem, state))

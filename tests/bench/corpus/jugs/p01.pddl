@@ -1,0 +1,5 @@
+(define (problem jugs-3)
+  (:domain jugs)
+  (:objects j1 j2 j3 - jug water milk - liquid)
+  (:init (= (holds j1) water) (= (holds j2) nothing) (= (holds j3) nothing))
+  (:goal (= (holds j3) water)))

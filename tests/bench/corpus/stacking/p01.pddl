@@ -1,0 +1,5 @@
+(define (problem stacking-3)
+  (:domain stacking)
+  (:objects t1 t2 t3 - tile)
+  (:init (on-floor t1) (on t2 t1) (on-floor t3) (free t2) (free t3) (gripper-free))
+  (:goal (on t1 t2)))

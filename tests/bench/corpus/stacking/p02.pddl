@@ -1,0 +1,6 @@
+(define (problem stacking-4)
+  (:domain stacking)
+  (:objects t1 t2 t3 t4 - tile)
+  (:init (on-floor t1) (on t2 t1) (on t3 t2) (on-floor t4) (free t3) (free t4)
+         (gripper-free))
+  (:goal (and (on t1 t4) (on t4 t3))))

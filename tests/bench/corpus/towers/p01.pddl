@@ -1,0 +1,5 @@
+(define (problem towers-2)
+  (:domain towers)
+  (:objects r1 r2 left middle right)
+  (:init (ring r1) (ring r2) (larger r2 r1) (larger left r1) (larger middle r1) (larger right r1) (larger left r2) (larger middle r2) (larger right r2) (above r1 r2) (above r2 left) (top r1) (top middle) (top right))
+  (:goal (and (above r1 r2) (above r2 right))))

@@ -1,0 +1,5 @@
+(define (problem towers-3)
+  (:domain towers)
+  (:objects r1 r2 r3 left middle right)
+  (:init (ring r1) (ring r2) (ring r3) (larger r2 r1) (larger r3 r1) (larger left r1) (larger middle r1) (larger right r1) (larger r3 r2) (larger left r2) (larger middle r2) (larger right r2) (larger left r3) (larger middle r3) (larger right r3) (above r1 r2) (above r2 r3) (above r3 left) (top r1) (top middle) (top right))
+  (:goal (and (above r1 r2) (above r2 r3) (above r3 right))))
