@@ -12,6 +12,7 @@ from typing import TypeVar
 
 from services.bench import (
     bus_bench,
+    corpus_bench,
     faults_bench,
     goals_bench,
     hpn_bench,
@@ -31,8 +32,8 @@ Number = TypeVar("Number", int, float)
 
 NAME = "bench"
 HELP = (
-    "Run a benchmark: goal menus, menu steps, the simulation, perception, the bus, "
-    "the fault campaign, table clearing (HPN)."
+    "Run a benchmark: goal menus, menu steps, a PDDL corpus, the simulation, perception, "
+    "the bus, the fault campaign, table clearing (HPN)."
 )
 
 GOALS_DESCRIPTION = """\
@@ -71,6 +72,25 @@ earlier ones reaches).
 
 example:
   refplan bench steps --objects 10 --seeds 0,1,2
+"""
+
+
+CORPUS_DESCRIPTION = """\
+Goal menus on a folder of planning domains and problems (IPC layout).
+
+Every *.pddl under DIR without 'domain' in its name is a problem; its domain is
+domain_<stem>.pddl, domain-<stem>.pddl, <prefix>-domain.pddl or domain.pddl beside it.
+Each pair, in a child process: parse status (ok, unsupported or error with the
+file:line of the fault), the root menu's seconds, --walks seeded random walks through
+the menus, and Fast Downward's verdict on every distinct goal they reached (solved,
+unsolvable, or unknown within --fd-time-cap-s). Stages past their budget are cut and
+named (over_budget). Totals with unsolvable_offered_rate, the share of offered goals
+Fast Downward proved unsolvable. Progress on stderr.
+
+--reachability relaxed measures the delete relaxation alone, for comparison.
+
+example:
+  refplan bench corpus tests/bench/corpus --walks 5 --json
 """
 
 
@@ -141,6 +161,52 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     goals.add_argument("--json", action="store_true", help="print the rows as JSON")
     goals.set_defaults(_bench=_run_goals)
+
+    corpus = sub.add_parser(
+        "corpus",
+        help="goal menus on a folder of PDDL domains/problems: parse, root menu, FD verdicts",
+        description=CORPUS_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    corpus.add_argument("dir", type=Path, metavar="DIR", help="the corpus folder")
+    corpus.add_argument("--seed", type=int, default=0, help="walk seed (default: 0)")
+    corpus.add_argument(
+        "--walks",
+        type=_positive(int),
+        default=corpus_bench.DEFAULT_WALKS,
+        help=f"random walks per problem (default: {corpus_bench.DEFAULT_WALKS})",
+    )
+    corpus.add_argument(
+        "--fd-time-cap-s",
+        type=_positive(float),
+        default=corpus_bench.DEFAULT_FD_TIME_CAP_S,
+        metavar="S",
+        help="CPU seconds of Fast Downward per goal "
+        f"(default: {corpus_bench.DEFAULT_FD_TIME_CAP_S:g})",
+    )
+    corpus.add_argument(
+        "--parse-budget-s",
+        type=_positive(float),
+        default=corpus_bench.DEFAULT_PARSE_BUDGET_S,
+        metavar="S",
+        help=f"wall seconds to parse a pair (default: {corpus_bench.DEFAULT_PARSE_BUDGET_S:g})",
+    )
+    corpus.add_argument(
+        "--menus-budget-s",
+        type=_positive(float),
+        default=corpus_bench.DEFAULT_MENUS_BUDGET_S,
+        metavar="S",
+        help="wall seconds for the root menu and the walks "
+        f"(default: {corpus_bench.DEFAULT_MENUS_BUDGET_S:g})",
+    )
+    corpus.add_argument(
+        "--reachability",
+        choices=("mutex", "relaxed"),
+        default="mutex",
+        help="the menus' pruning: mutexes on top of the relaxation, or the relaxation alone",
+    )
+    corpus.add_argument("--json", action="store_true", help="print the figures as JSON")
+    corpus.set_defaults(_bench=_run_corpus)
 
     steps = sub.add_parser(
         "steps",
@@ -345,6 +411,18 @@ def _run_hpn(args: argparse.Namespace) -> object:
     return hpn_bench.run(
         args.cups, args.seed, order, args.fd_time_cap_s, args.dp_max_cups, strategies, _progress
     )
+
+
+def _run_corpus(args: argparse.Namespace) -> object:
+    settings = corpus_bench.Settings(
+        seed=args.seed,
+        walks=args.walks,
+        fd_time_cap_s=args.fd_time_cap_s,
+        parse_budget_s=args.parse_budget_s,
+        menus_budget_s=args.menus_budget_s,
+        reachability=args.reachability,
+    )
+    return corpus_bench.run(args.dir, settings, progress=_progress)
 
 
 def _run_steps(args: argparse.Namespace) -> object:
