@@ -95,7 +95,7 @@ def measure_pair(pair: Pair, settings: Settings, progress: Progress) -> dict[str
         "--fd-time-cap-s", str(settings.fd_time_cap_s),
         "--parse-budget-s", str(settings.parse_budget_s),
         "--menus-budget-s", str(settings.menus_budget_s),
-        "--reachability", settings.reachability,
+        "--reachability", settings.reachability, "--name", pair.name,
     ]  # fmt: skip
     timeout_s = settings.pair_timeout_s(settings.walks)
     try:

@@ -123,7 +123,10 @@ def measure(
     parse_budget_s: float,
     menus_budget_s: float,
     reachability: str,
+    name: str | None = None,
 ) -> dict[str, object]:
+    """The child's row; walks are seeded by ``seed`` and the pair's ``name`` (its path
+    within the corpus, so the same pair walks the same way wherever the corpus lies)."""
     row: dict[str, object] = {"status": "ok", "stage": None, "error": None}
     try:
         with budget(parse_budget_s):
@@ -135,7 +138,7 @@ def measure(
         return {**row, "status": "unsupported", "stage": "parse", "error": str(error)}
     except (PddlError, OSError, UnicodeDecodeError, RecursionError) as error:
         return {**row, "status": "error", "stage": "parse", "error": str(error)}
-    rng = random.Random(f"{seed}:{problem_path}")
+    rng = random.Random(f"{seed}:{problem_path if name is None else name}")
     try:
         with budget(menus_budget_s):
             started = time.perf_counter()
@@ -190,6 +193,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--parse-budget-s", type=float, required=True)
     parser.add_argument("--menus-budget-s", type=float, required=True)
     parser.add_argument("--reachability", choices=("mutex", "relaxed"), required=True)
+    parser.add_argument("--name", default=None, help="the pair's path within the corpus")
     args = parser.parse_args(argv)
     row = measure(
         args.domain,
@@ -200,6 +204,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parse_budget_s=args.parse_budget_s,
         menus_budget_s=args.menus_budget_s,
         reachability=args.reachability,
+        name=args.name,
     )
     print(json.dumps(row))
     return 0

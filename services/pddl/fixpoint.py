@@ -21,6 +21,7 @@ nothing.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Mapping, Sequence, Set
 from dataclasses import dataclass
 from typing import TypeAlias
@@ -200,7 +201,7 @@ def split(
         relations.append((output, keep))
 
     while len(relations) > 1:
-        i, j = _best_pair(relations, needed)
+        i, j = _best_pair(relations, head_vars.union(*(t.variables for t in tests)))
         (left, left_vars), (right, right_vars) = relations[i], relations[j]
         still = needed((i, j))
         keep = tuple(v for v in left_vars if v in still)
@@ -233,14 +234,21 @@ def _tested(variable: str, tests: Sequence[Test]) -> bool:
 
 
 def _best_pair(
-    relations: Sequence[tuple[str, tuple[str, ...]]], needed: Callable[[Sequence[int]], set[str]]
+    relations: Sequence[tuple[str, tuple[str, ...]]], always: Set[str]
 ) -> tuple[int, int]:
-    """Most shared variables first, then fewest variables kept, then source order."""
+    """Most shared variables first, then fewest variables kept, then source order.
+
+    A joined variable is kept if it is ``always`` needed (the head's, the remaining
+    tests') or another relation has it; counting each variable's relations once makes a
+    pair's score cost its own variables only (organic synthesis has bodies of 30 atoms,
+    where rescanning every relation per pair took minutes)."""
+    occurrences = Counter(v for _, variables in relations for v in set(variables))
 
     def score(pair: tuple[int, int]) -> tuple[int, int, int, int]:
         i, j = pair
         a, b = set(relations[i][1]), set(relations[j][1])
-        return (-len(a & b), len((a | b) & needed(pair)), i, j)
+        kept = sum(1 for v in a | b if v in always or occurrences[v] > (v in a) + (v in b))
+        return (-len(a & b), kept, i, j)
 
     pairs = [(i, j) for i in range(len(relations)) for j in range(i + 1, len(relations))]
     return min(pairs, key=score)

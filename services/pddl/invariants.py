@@ -19,8 +19,9 @@ survives an action when
   precondition is contradictory under the candidate.
 
 A candidate that fails because an add is unbalanced is extended by each deleted
-precondition atom that would balance it, and those are tried in turn (bounded by
-``max_candidates``). Conditional and universal effects are not reasoned about: a group
+precondition atom that would balance it; one that is too heavy, by each precondition
+atom that would make the heavy case contradictory; those are tried in turn (bounded
+by ``max_candidates``). Conditional and universal effects are not reasoned about: a group
 with a predicate they add is rejected. An object fluent's values form a group of their
 own by definition (a function has one value). Every invariant is proven for the
 actions; it holds in the states reached from a state where it holds, which
@@ -172,7 +173,12 @@ def _check(
             ):
                 continue  # then both adds are one atom
             if not contradicts(schema, candidate, pairs, typing):
-                return False, []
+                # A precondition atom of that instance would make the case contradictory.
+                bindings = (
+                    candidate.instance(group_first, first[1]),
+                    candidate.instance(group_second, second[1]),
+                )
+                return False, list(_extensions(candidate, schema.pre, bindings, fluent))
         for atom, group in adds:
             if atom in schema.pre:
                 continue
@@ -181,7 +187,8 @@ def _check(
                 continue
             if contradicts(schema, candidate, [], typing):
                 continue
-            return False, list(_extensions(candidate, schema, binding, fluent))
+            balancing = [d for d in schema.deletes if d in schema.pre]
+            return False, list(_extensions(candidate, balancing, (binding,), fluent))
     return True, []
 
 
@@ -201,21 +208,26 @@ def _balances(
 
 
 def _extensions(
-    candidate: Invariant, schema: FlatSchema, binding: tuple[Term, ...], fluent: frozenset[str]
+    candidate: Invariant,
+    atoms: Iterable[FlatAtom],
+    bindings: Iterable[tuple[Term, ...]],
+    fluent: frozenset[str],
 ) -> Iterator[Invariant]:
-    for predicate, terms in schema.deletes:
+    """``candidate`` with one more atom, from ``atoms``, whose instance is one of
+    ``bindings`` (each parameter at one argument, at most one argument counted)."""
+    bindings = tuple(bindings)
+    for predicate, terms in atoms:
         if predicate not in fluent or candidate.atom_of(predicate) is not None:
             continue
-        if (predicate, terms) not in schema.pre:
-            continue
-        options = [[i for i, t in enumerate(terms) if t == value] for value in binding]
-        for positions in product(*options):
-            if len(set(positions)) < len(positions) or len(terms) - len(positions) > 1:
-                continue
-            roles = [COUNTED] * len(terms)
-            for parameter, position in enumerate(positions):
-                roles[position] = parameter
-            yield candidate.with_atom(GroupAtom(predicate, tuple(roles)))
+        for binding in bindings:
+            options = [[i for i, t in enumerate(terms) if t == value] for value in binding]
+            for positions in product(*options):
+                if len(set(positions)) < len(positions) or len(terms) - len(positions) > 1:
+                    continue
+                roles = [COUNTED] * len(terms)
+                for parameter, position in enumerate(positions):
+                    roles[position] = parameter
+                yield candidate.with_atom(GroupAtom(predicate, tuple(roles)))
 
 
 class _Classes:
