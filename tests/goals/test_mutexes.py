@@ -6,6 +6,7 @@ offers it), on the project's own small domains: the menus' reachability must not
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -150,3 +151,22 @@ def test_an_action_whose_precondition_breaks_an_invariant_is_never_offered() -> 
     assert not reach.has_instance("juggle", [None])
     assert reach.candidates("juggle", 0, [None]) == frozenset()
     assert "juggle" not in GoalMenu(problem, reachability=relaxed).actions()
+
+
+def test_no_household_action_is_offered_with_one_object_in_two_places() -> None:
+    """Every action, every two parameters whose types share objects: never the same one."""
+    problem = _household(30, 2)
+    menus = relaxed(problem, problem.init)
+    checked = 0
+    for action in problem.domain.actions.values():
+        count = len(action.params)
+        for i, j in itertools.combinations(range(count), 2):
+            shared = problem.objects_of_type(action.params[i].type) & problem.objects_of_type(
+                action.params[j].type
+            )
+            for obj in sorted(shared):
+                chosen: list[frozenset[str] | None] = [None] * count
+                chosen[i] = chosen[j] = frozenset({obj})
+                assert not menus.has_instance(action.name, chosen), (action.name, i, j, obj)
+                checked += 1
+    assert checked > 0
