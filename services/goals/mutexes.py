@@ -16,6 +16,11 @@ under those inequalities:
   always paired with another, and asking per value would cost a query for each of
   thousands of candidates.
 
+``instance_count`` is exact when a side of each separation is one object; with sets of
+several objects on both sides it still counts the instances that repeat an object
+there (an upper bound, as a goal over those sets leaves the binding to the planner,
+which will not pick them).
+
 The inequalities stay out of the relaxed exploration itself: a product of two object
 sets minus its diagonal is no product, and the household menus at 10,000 objects would
 pay for it (a separation on ``pour`` made exploration five times slower).
