@@ -70,7 +70,7 @@ def reachable_targets(menu: GoalMenu) -> Iterator[Target]:
     for name in menu.actions():
         action = menu.problem.domain.actions[name]
         chosen: list[frozenset[str] | None] = [None] * len(action.params)
-        yield from _extend(menu, name, effect_parameters(action), chosen, 0)
+        yield from _extend(menu, name, effect_parameters(menu.problem.domain, action), chosen, 0)
 
 
 def _extend(

@@ -214,7 +214,7 @@ def _walk_goal(
     if target.action not in menu.actions():
         return StepCount(None, reason=f"action {target.action!r} has no reachable instance")
     action = domain.actions[target.action]
-    mentioned = effect_parameters(action)
+    mentioned = effect_parameters(domain, action)
     world = menu.world
     chosen: list[frozenset[str] | None] = [None] * len(action.params)
     total = 1

@@ -28,6 +28,7 @@ from services.goals.reachability import Reachability
 from services.goals.references import Reference, TypeAtom
 from services.goals.world import ObjectSet
 from services.pddl.model import Problem
+from services.world.goal_effects import why_no_goal
 
 
 class Refiner:
@@ -37,13 +38,21 @@ class Refiner:
         self.problem = problem
         self.index = index
         self.reach = reach
+        self._with_goal: tuple[str, ...] | None = None
 
     def actions(self) -> tuple[str, ...]:
-        """The actions with a relaxed-reachable instance, sorted."""
+        """The actions with a goal (see ``why_no_goal``) and a relaxed-reachable
+        instance, sorted."""
         domain = self.problem.domain
+        if self._with_goal is None:
+            self._with_goal = tuple(
+                name
+                for name in sorted(domain.actions)
+                if why_no_goal(domain, domain.actions[name]) is None
+            )
         return tuple(
             name
-            for name in sorted(domain.actions)
+            for name in self._with_goal
             if self.reach.has_instance(name, [None] * len(domain.actions[name].params))
         )
 
@@ -89,7 +98,7 @@ class Refiner:
         if reference is None:
             reference = self._start_reference(candidates, param.type)
         settled: Settled | None = None
-        if param.name not in effect_parameters(action):
+        if param.name not in effect_parameters(self.problem.domain, action):
             settled = Settled.OPEN
         elif len(candidates) == 1:
             settled = Settled.AUTO

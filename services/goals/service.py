@@ -13,6 +13,7 @@ Rules
       (a published state is never older than an answer given before it).
     - A state of another domain or with other objects than the problem's is refused
       (logged): the sessions' references would name objects that do not exist.
+    - An action with no goal-worthy effect is not offered; at start the log says why.
     - A client may hold a liveliness token `goals/owner/<session_id>` (GOALS_SESSION_OWNER)
       for its session, declared before it opens it. When the token disappears (the client
       ended or crashed without closing), the session is closed as by MenuClose. Zenoh
@@ -50,6 +51,7 @@ from services.goals.sessions import (
 )
 from services.runtime.bus import Bus, RequestError, ServiceError
 from services.world.facts import state_of
+from services.world.goal_effects import why_no_goal
 
 log = logging.getLogger("refplan.goals")
 # Owners whose token went before their open arrived; a few suffice (ids are not reused).
@@ -67,6 +69,11 @@ class GoalsService:
         self._gone_owners: OrderedDict[str, None] = OrderedDict()
 
     def start(self) -> None:
+        domain = self.table.problem.domain
+        for action in domain.actions.values():
+            reason = why_no_goal(domain, action)
+            if reason is not None:
+                log.info("not offered in the menus: %s", reason)
         self.bus.subscribe(KB_STATE, self.on_state)
         self.bus.watch_tokens(self.bus.key(GOALS_SESSION_OWNER), self.on_owner)
         self.bus.serve(GOALS_SESSION, self.on_request)

@@ -143,7 +143,7 @@ def split(
     needs no check and keeps all its variables is joined as it is, without a copy.
     """
     body = rule.body
-    head_vars = set(rule.head.variables())
+    head_vars = {v for head in rule.heads for v in head.variables()}
     tests = _tests(body, initial, index)
     steps: list[Step] = []
     patterns = list(body.atoms)
@@ -158,13 +158,15 @@ def split(
     counter = iter(range(1_000_000))
 
     def needed(excluding: Sequence[int]) -> set[str]:
-        names = set(head_vars)
+        names = fixed()
         for i, (_, variables) in enumerate(relations):
             if i not in excluding:
                 names.update(variables)
-        for test in tests:
-            names.update(test.variables)
         return names
+
+    def fixed() -> set[str]:
+        """The variables needed whatever is joined next: the heads' and pending tests'."""
+        return head_vars.union(*(test.variables for test in tests))
 
     def take_tests(bound: Set[str]) -> tuple[Test, ...]:
         ready = tuple(t for t in tests if set(t.variables) <= bound)
@@ -200,7 +202,7 @@ def split(
         relations.append((output, keep))
 
     while len(relations) > 1:
-        i, j = _best_pair(relations, needed)
+        i, j = _best_pair(relations, fixed())
         (left, left_vars), (right, right_vars) = relations[i], relations[j]
         still = needed((i, j))
         keep = tuple(v for v in left_vars if v in still)
@@ -211,8 +213,9 @@ def split(
         relations = [r for k, r in enumerate(relations) if k not in (i, j)]
         relations.append((output, keep))
     ((last, last_vars),) = relations
-    head = terms_of(rule.head.terms, index)
-    steps.append(_Select(rule.head.predicate, last, last_vars, (), head, ()))
+    for head in rule.heads:
+        terms = terms_of(head.terms, index)
+        steps.append(_Select(head.predicate, last, last_vars, (), terms, ()))
     return steps
 
 
@@ -233,17 +236,32 @@ def _tested(variable: str, tests: Sequence[Test]) -> bool:
 
 
 def _best_pair(
-    relations: Sequence[tuple[str, tuple[str, ...]]], needed: Callable[[Sequence[int]], set[str]]
+    relations: Sequence[tuple[str, tuple[str, ...]]], fixed: Set[str]
 ) -> tuple[int, int]:
-    """Most shared variables first, then fewest variables kept, then source order."""
+    """Most shared variables first, then fewest variables kept (those in ``fixed`` or in
+    a third relation), then source order. Shared counts come from the relations holding
+    each variable, so only the pairs that share the most are scored further (rules of
+    organic synthesis join some thirty atoms)."""
+    holders: dict[str, list[int]] = {}
+    for k, (_, variables) in enumerate(relations):
+        for variable in variables:
+            holders.setdefault(variable, []).append(k)
+    shared: dict[tuple[int, int], int] = {}
+    for ks in holders.values():
+        for x, i in enumerate(ks):
+            for j in ks[x + 1 :]:
+                shared[i, j] = shared.get((i, j), 0) + 1
+    if shared:
+        most = max(shared.values())
+        pairs = [pair for pair, n in shared.items() if n == most]
+    else:
+        pairs = [(i, j) for i in range(len(relations)) for j in range(i + 1, len(relations))]
 
-    def score(pair: tuple[int, int]) -> tuple[int, int, int, int]:
-        i, j = pair
-        a, b = set(relations[i][1]), set(relations[j][1])
-        return (-len(a & b), len((a | b) & needed(pair)), i, j)
+    def kept(pair: tuple[int, int]) -> int:
+        variables = set(relations[pair[0]][1]).union(relations[pair[1]][1])
+        return sum(1 for v in variables if v in fixed or any(k not in pair for k in holders[v]))
 
-    pairs = [(i, j) for i in range(len(relations)) for j in range(i + 1, len(relations))]
-    return min(pairs, key=score)
+    return min(pairs, key=lambda pair: (kept(pair), pair))
 
 
 def saturate(

@@ -1,10 +1,11 @@
 """Relaxed reachability: what a problem can reach when nothing is ever deleted.
 
 "Reachable" here means reachable in the delete relaxation, further relaxed as described
-in :mod:`services.pddl.relaxation` (disjunctions, universal conditions and dynamic
-negations count as true). Derived atoms are reachable when an axiom's body is. It is an over-approximation: every fact that some real plan
-makes true, and every action instance that some real plan applies, is reachable; the
-converse need not hold. Fluent values are facts too (``(position cup1) = shelf1`` is the
+in :mod:`services.pddl.relaxation` (universal conditions and dynamic negations count as
+true; disjunctions are split into alternatives, as Fast Downward's translator splits
+them). Derived atoms are reachable when an axiom's body is. It is an over-approximation:
+every fact that some real plan makes true, and every action instance that some real plan
+applies, is reachable; the converse need not hold. Fluent values are facts too (``(position cup1) = shelf1`` is the
 atom ``position(cup1, shelf1)``), so after relaxation a fluent may have several
 reachable values at once.
 
@@ -12,20 +13,22 @@ The computation is lifted and factorised: objects get dense ids
 (:mod:`services.pddl.objectsets`), every reachable relation is a union of cross products
 of object sets (:mod:`services.pddl.factorised`) derived by the semi-naive fixpoint of
 :mod:`services.pddl.fixpoint`, and action instances are answered by constraint
-propagation over those products in :mod:`services.pddl.instances`; neither ground
+propagation over those products in :mod:`services.pddl.instances` (one network per
+alternative of the precondition, :mod:`services.pddl.disjunctive`); neither ground
 actions nor, unless asked for by :meth:`Reachability.facts`, reachable atoms are ever
 enumerated.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence, Set
+from collections.abc import Iterator, Mapping, Sequence, Set
 from dataclasses import dataclass
 
+from services.pddl.disjunctive import DisjunctiveInstances
 from services.pddl.factorised import Factorised
 from services.pddl.fixpoint import Domains, saturate
 from services.pddl.instances import ActionInstances
-from services.pddl.model import ROOT_TYPE, Fact, Problem, State, is_variable
+from services.pddl.model import ROOT_TYPE, Action, And, Fact, Problem, State, Term, is_variable
 from services.pddl.objectsets import Bits, ObjectIndex
 from services.pddl.relations import Relations
 from services.pddl.relaxation import (
@@ -34,6 +37,7 @@ from services.pddl.relaxation import (
     action_rules,
     axiom_rules,
     changed_names,
+    relax_alternatives,
     relax_condition,
 )
 
@@ -88,7 +92,7 @@ class Reachability:
             return types is not None and not self._objects_of(types[position]) & ~allowed
 
         self._reached = saturate(guarded, self._initial, self._index, self._objects, typed)
-        self._instances: dict[str, ActionInstances] = {}
+        self._instances: dict[str, DisjunctiveInstances] = {}
 
     # --- atoms ----------------------------------------------------------------------
 
@@ -144,23 +148,36 @@ class Reachability:
     def _chosen(self, chosen: Sequence[Set[str] | None]) -> list[Bits | None]:
         return [None if allowed is None else self._index.bits(allowed) for allowed in chosen]
 
-    def _action(self, name: str) -> ActionInstances:
+    def _action(self, name: str) -> DisjunctiveInstances:
         instances = self._instances.get(name)
         if instances is None:
             action = self.problem.domain.actions[name]
-            body, placement = relax_condition(action.precondition, action.params, self._static)
-            if not self._constants_typed(body):
-                body = Body((), {}, satisfiable=False)
-            domains = {}
-            for variable, types in body.types.items():
-                objects = self._domain(types)
-                domains[variable] = self._objects if objects is None else objects
-            params = tuple(p.name for p in action.params)
-            instances = ActionInstances(
-                params, placement, body, domains, self._reached, self._initial, self._index
-            )
+            relaxed = relax_alternatives(action.precondition, action.params, self._static)
+            parts = [self._network(action, body, placement) for _, body, placement in relaxed]
+
+            def conjoined(indexes: frozenset[int]) -> ActionInstances:
+                conjunction = And(tuple(p for i in sorted(indexes) for p in relaxed[i][0]))
+                body, placement = relax_condition(conjunction, action.params, self._static)
+                return self._network(action, body, placement)
+
+            instances = DisjunctiveInstances(parts, conjoined)
             self._instances[name] = instances
         return instances
+
+    def _network(
+        self, action: Action, body: Body, placement: Mapping[str, Term]
+    ) -> ActionInstances:
+        """The constraint network of one relaxed alternative of ``action``'s precondition."""
+        if not self._constants_typed(body):
+            body = Body((), {}, satisfiable=False)
+        domains = {}
+        for variable, types in body.types.items():
+            objects = self._domain(types)
+            domains[variable] = self._objects if objects is None else objects
+        params = tuple(p.name for p in action.params)
+        return ActionInstances(
+            params, placement, body, domains, self._reached, self._initial, self._index
+        )
 
     # --- types ----------------------------------------------------------------------
 
@@ -195,15 +212,16 @@ class Reachability:
         for function in domain.functions.values():
             declared[function.name] = (*(x.type for x in function.params), function.value_type)
         for rule, guards in guarded:
-            types = declared.get(rule.head.predicate)
-            if types is None:
-                continue
-            for term, required in zip(rule.head.terms, types, strict=True):
-                objects = self._objects_of(required)
-                values = guards.get(term) if is_variable(term) else 1 << self._index.id(term)
-                if required != ROOT_TYPE and (values is None or values & ~objects):
-                    del declared[rule.head.predicate]
-                    break
+            for head in rule.heads:
+                types = declared.get(head.predicate)
+                if types is None:
+                    continue
+                for term, required in zip(head.terms, types, strict=True):
+                    objects = self._objects_of(required)
+                    values = guards.get(term) if is_variable(term) else 1 << self._index.id(term)
+                    if required != ROOT_TYPE and (values is None or values & ~objects):
+                        del declared[head.predicate]
+                        break
         return declared
 
     def _constants_typed(self, body: Body) -> bool:

@@ -3,21 +3,22 @@
 A :class:`Body` is the relaxed, conjunctive part of a condition: positive atoms that must
 be reachable (object-fluent tests ``(= (f x) v)`` become atoms ``f(x, v)``), typed
 variables, and the negative tests that can be decided without search. A :class:`Rule`
-derives one effect atom from a body. Relaxing a condition keeps every instance that
-satisfies it (an over-approximation):
+derives its head atoms from a body. A condition is first split into its alternatives
+(:mod:`services.pddl.alternatives`: disjunctions become several bodies, universal
+conditions and dynamic negations are dropped); relaxing one alternative keeps every
+instance that satisfies it (an over-approximation):
 
-* ``Or``, ``Imply`` and ``Forall`` are dropped (treated as true), unless an ``Or`` has one
-  part;
 * ``Not`` is kept only when it is static: an inequality ``(not (= ?x ?y))``, or a negated
-  atom or fluent test whose predicate or function no action ever changes; other negations
-  are dropped;
+  atom or fluent test whose predicate or function no action ever changes;
 * positive ``(= ?x ?y)`` / ``(= ?x c)`` unify their sides;
 * ``Exists`` variables become extra, renamed variables of the body.
 
 Delete effects are ignored; an ``assign`` adds its new value; a conditional effect adds its
-atom under the action's body plus the relaxed condition; ``forall`` effect variables are
-further body variables. An axiom is a rule from its relaxed body to its derived atom;
-derived predicates are never static, so their negations are relaxed to true.
+atoms under the action's condition and its own; ``forall`` effect variables are further
+body variables. The effects under one condition share its rules (one per alternative),
+so the body is joined once for all of them. An axiom is a rule from each alternative of
+its body to its derived atom; derived predicates are never static, so their negations
+are relaxed to true.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from dataclasses import dataclass, replace
 from itertools import count
 from typing import assert_never
 
+from services.pddl.alternatives import Conjunction, alternatives
 from services.pddl.axioms import changed_predicates
 from services.pddl.model import (
     Action,
@@ -43,7 +45,6 @@ from services.pddl.model import (
     FluentTerm,
     ForallEffect,
     Not,
-    Or,
     Parameter,
     Term,
     When,
@@ -84,10 +85,10 @@ class Body:
 
 @dataclass(frozen=True, slots=True)
 class Rule:
-    """``head`` is reachable for every assignment that satisfies ``body``."""
+    """Each of ``heads`` is reachable for every assignment that satisfies ``body``."""
 
     action: str
-    head: Pattern
+    heads: tuple[Pattern, ...]
     body: Body
 
 
@@ -144,13 +145,13 @@ class _Collector:
                 self.absent.append(Pattern(function, rename((*args, value))))
             case Not(Equals(str() as left, str() as right)):
                 self.distinct.append(rename_pair(left, right))
-            case And(parts) | Or((_,) as parts):
+            case And(parts):
                 for part in parts:
                     self.walk(part, renaming)
             case Exists(params, body):
                 self.walk(body, self.declare(params, renaming))
             case _:
-                pass  # Or, Imply, Forall and dynamic negations: relaxed to true
+                pass  # what alternatives() leaves out: relaxed to true
 
     def body(self) -> tuple[Body, dict[str, Term]]:
         """The body with equalities unified away, and the substitution that did it."""
@@ -208,8 +209,9 @@ def relax_condition(
     static: frozenset[str],
     fresh: count[int] | None = None,
 ) -> tuple[Body, dict[str, Term]]:
-    """Relax ``condition`` with ``params`` free. Returns the body and where each
-    parameter ended up after unification (itself, another variable, or a constant)."""
+    """Relax a conjunctive ``condition`` (one alternative, as :func:`alternatives` gives
+    them) with ``params`` free. Returns the body and where each parameter ended up after
+    unification (itself, another variable, or a constant)."""
     collector = _Collector(static, fresh or count())
     for param in params:
         collector.types[param.name] = [param.type]
@@ -218,32 +220,50 @@ def relax_condition(
     return body, {p.name: substitution[p.name] for p in params}
 
 
+def relax_alternatives(
+    condition: Condition,
+    params: tuple[Parameter, ...],
+    static: frozenset[str],
+    fresh: count[int] | None = None,
+) -> list[tuple[Conjunction, Body, dict[str, Term]]]:
+    """Each satisfiable alternative of ``condition``, relaxed as by :func:`relax_condition`."""
+    fresh = fresh or count()
+    relaxed = []
+    for alternative in alternatives(condition, static):
+        body, placement = relax_condition(And(alternative), params, static, fresh)
+        if body.satisfiable:
+            relaxed.append((alternative, body, placement))
+    return relaxed
+
+
 def axiom_rules(domain: Domain, static: frozenset[str]) -> list[Rule]:
-    """One rule per axiom: its derived atom is reachable when its relaxed body is."""
+    """One rule per alternative of each axiom's body, to its derived atom."""
     rules: list[Rule] = []
     fresh = count()
     for axiom in domain.axioms:
-        body, placement = relax_condition(axiom.body, axiom.params, static, fresh)
-        if body.satisfiable:
+        for _, body, placement in relax_alternatives(axiom.body, axiom.params, static, fresh):
             terms = tuple(placement[p.name] for p in axiom.params)
-            rules.append(Rule(f":derived {axiom.predicate}", Pattern(axiom.predicate, terms), body))
+            head = Pattern(axiom.predicate, terms)
+            rules.append(Rule(f":derived {axiom.predicate}", (head,), body))
     return rules
 
 
 def action_rules(action: Action, static: frozenset[str]) -> list[Rule]:
-    """One rule per add or assign effect of ``action``, nested ones included."""
+    """Per condition the effects are under (the precondition, and with each conditional
+    effect's own), one rule per alternative for all its add and assign effects."""
     rules: list[Rule] = []
     fresh = count()
 
     def visit(
         effects: tuple[Effect, ...], condition: Condition, params: tuple[Parameter, ...]
     ) -> None:
+        heads: list[Pattern] = []
         for effect in effects:
             match effect:
                 case Add(Atom(predicate, args)):
-                    emit(Pattern(predicate, args), condition, params)
+                    heads.append(Pattern(predicate, args))
                 case Assign(FluentTerm(function, args), value):
-                    emit(Pattern(function, (*args, value)), condition, params)
+                    heads.append(Pattern(function, (*args, value)))
                 case When(guard, inner):
                     visit(inner, And((condition, guard)), params)
                 case ForallEffect(inner_params, inner):
@@ -252,12 +272,18 @@ def action_rules(action: Action, static: frozenset[str]) -> list[Rule]:
                     pass  # the delete relaxation
                 case _:
                     assert_never(effect)
+        if heads:
+            emit(tuple(dict.fromkeys(heads)), condition, params)
 
-    def emit(head: Pattern, condition: Condition, params: tuple[Parameter, ...]) -> None:
-        body, placement = relax_condition(condition, params, static, fresh)
-        if body.satisfiable:
-            terms = tuple(placement.get(t, t) for t in head.terms)
-            rules.append(Rule(action.name, replace(head, terms=terms), body))
+    def emit(
+        heads: tuple[Pattern, ...], condition: Condition, params: tuple[Parameter, ...]
+    ) -> None:
+        for _, body, placement in relax_alternatives(condition, params, static, fresh):
+            placed = tuple(
+                replace(head, terms=tuple(placement.get(t, t) for t in head.terms))
+                for head in heads
+            )
+            rules.append(Rule(action.name, tuple(dict.fromkeys(placed)), body))
 
     visit(action.effects, action.precondition, action.params)
     return rules

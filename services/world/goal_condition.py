@@ -15,9 +15,11 @@ Rules
     - Otherwise the helper predicate ``choice-<action>-<param>`` holds for exactly the
       objects of the set: :attr:`CompiledGoal.facts` must be added to the initial state
       and :attr:`CompiledGoal.predicates` to the domain.
-    - Parameters the effects never mention do not appear in the goal; delete effects,
-      conditional and universal effects are not part of it (a goal says what becomes
-      true, and a delete's opposite may be another action's precondition).
+    - The effects asked for are those the action makes true wherever it is applied
+      (:mod:`services.world.goal_effects`): top-level adds and assigned values, and
+      universal and conditional effects on static conditions; never deletes. An action
+      without any has no goal: compiling it raises ``NoGoalEffect`` saying why.
+    - Parameters the goal never mentions do not appear in it.
 """
 
 from __future__ import annotations
@@ -28,21 +30,18 @@ from dataclasses import dataclass
 from services.pddl.compile import CompiledTask, compile_task
 from services.pddl.model import (
     Action,
-    Add,
     And,
-    Assign,
     Atom,
     Condition,
-    Equals,
+    Domain,
     Exists,
     Fact,
-    FluentTerm,
     Parameter,
     Predicate,
     Problem,
-    is_variable,
 )
 from services.pddl.writer import write_condition
+from services.world.goal_effects import check_goal, goal_parameters, substitute
 
 # The free variable of an argument's description (a condition on "?x").
 FREE_VARIABLE = "?x"
@@ -68,13 +67,15 @@ def choice_predicate(action: str, parameter: str) -> str:
 
 
 def compile_goal(problem: Problem, action: Action, sets: Sequence[Sequence[str]]) -> CompiledGoal:
-    """The goal condition for ``action`` with ``sets[i]`` acceptable for parameter i."""
+    """The goal condition for ``action`` with ``sets[i]`` acceptable for parameter i;
+    raises ``NoGoalEffect`` if the action has no goal-worthy effect."""
+    effects = check_goal(problem.domain, action)
     substitution: dict[str, str] = {}
     variables: list[Parameter] = []
     choices: list[Atom] = []
     predicates: list[Predicate] = []
     facts: list[Fact] = []
-    mentioned = effect_parameters(action)
+    mentioned = goal_parameters(problem.domain, action)
     for param, objects in zip(action.params, sets, strict=True):
         if param.name not in mentioned:
             continue
@@ -89,34 +90,13 @@ def compile_goal(problem: Problem, action: Action, sets: Sequence[Sequence[str]]
         choices.append(Atom(name, (param.name,)))
         predicates.append(Predicate(name, (Parameter("?o", param.type),)))
         facts.extend(Fact(name, (o,)) for o in ordered)
-
-    def term(t: str) -> str:
-        return substitution.get(t, t) if is_variable(t) else t
-
     parts: list[Condition] = list(choices)
-    for effect in action.effects:
-        match effect:
-            case Add(atom):
-                parts.append(Atom(atom.predicate, tuple(term(a) for a in atom.args)))
-            case Assign(fluent, value):
-                parts.append(
-                    Equals(
-                        FluentTerm(fluent.function, tuple(term(a) for a in fluent.args)),
-                        term(value),
-                    )
-                )
+    parts += [substitute(c, substitution) for c in effects.conditions()]
     body: Condition = parts[0] if len(parts) == 1 else And(tuple(parts))
     condition = Exists(tuple(variables), body) if variables else body
     return CompiledGoal(condition, tuple(predicates), tuple(facts))
 
 
-def effect_parameters(action: Action) -> frozenset[str]:
-    """The parameters the action's positive top-level effects mention."""
-    names: set[str] = set()
-    for effect in action.effects:
-        match effect:
-            case Add(atom):
-                names.update(atom.args)
-            case Assign(fluent, value):
-                names.update((*fluent.args, value))
-    return frozenset(n for n in names if is_variable(n))
+def effect_parameters(domain: Domain, action: Action) -> frozenset[str]:
+    """The parameters the action's goal mentions (see :func:`goal_parameters`)."""
+    return goal_parameters(domain, action)

@@ -81,7 +81,10 @@ def _resolve_action_goal(goal: ActionGoal, problem: Problem) -> ResolvedGoal:
                     f"{param.name} of {action.name!r} must be a {param.type}: {obj!r} is {kind}"
                 )
         sets.append(tuple(argument.objects))
-    compiled = compile_goal(problem, action, sets)
+    try:
+        compiled = compile_goal(problem, action, sets)
+    except PddlError as error:  # an action without a goal-worthy effect
+        raise InvalidGoal(str(error)) from None
     return ResolvedGoal(compiled.condition, compiled.facts, compiled.predicates)
 
 

@@ -23,7 +23,7 @@ def test_targets_are_exactly_the_reachable_effect_bindings(objects, seed):
     expected = set()
     for name in menu.actions():
         action = problem.domain.actions[name]
-        mentioned = effect_parameters(action)
+        mentioned = effect_parameters(problem.domain, action)
         pools = [
             sorted(problem.objects_of_type(p.type)) if p.name in mentioned else [None]
             for p in action.params

@@ -1,6 +1,7 @@
 """A plain, tuple-based relaxed reachability: the reference for the factorised one.
 
-It relaxes with the same :mod:`services.pddl.relaxation` rules and bodies, then applies
+It relaxes with the same :mod:`services.pddl.relaxation` rules and bodies (an action's
+instances are the union over its precondition's alternatives), then applies
 them naively: every ground atom is a tuple of names, a body is solved by backtracking
 through its atoms one tuple at a time (most bound atom first), all rules fire until a round adds nothing, and
 the relaxed-applicable instances of each action are listed outright. Small worlds only.
@@ -17,7 +18,7 @@ from services.pddl.relaxation import (
     action_rules,
     axiom_rules,
     changed_names,
-    relax_condition,
+    relax_alternatives,
 )
 
 Atoms = dict[str, set[tuple[str, ...]]]
@@ -41,16 +42,19 @@ class PlainReachability:
             grown = False
             for rule in rules:
                 for binding in list(self._solutions(rule.body)):
-                    atom = tuple(binding.get(t, t) for t in rule.head.terms)
-                    known = self.atoms.setdefault(rule.head.predicate, set())
-                    if atom not in known:
-                        known.add(atom)
-                        grown = True
+                    for head in rule.heads:
+                        atom = tuple(binding.get(t, t) for t in head.terms)
+                        known = self.atoms.setdefault(head.predicate, set())
+                        if atom not in known:
+                            known.add(atom)
+                            grown = True
         self.instances: dict[str, set[tuple[str, ...]]] = {}
         for name, action in domain.actions.items():
-            body, placement = relax_condition(action.precondition, action.params, static)
             self.instances[name] = {
                 tuple(b.get(placement[p.name], placement[p.name]) for p in action.params)
+                for _, body, placement in relax_alternatives(
+                    action.precondition, action.params, static
+                )
                 for b in self._solutions(body)
             }
 
