@@ -1,0 +1,15 @@
+; A 3 x 3 grid, rows a (top) to c, columns 1 to 3; rock at b2, water at c3, sand at a3
+; and c1. Tracks a1-c1 (both ways) and a3-c3; the rover starts at b1 heading north.
+(define (problem rover-grid)
+  (:domain rover)
+  (:objects r1 - rover a1 a2 a3 b1 b2 b3 c1 c2 c3 - cell)
+  (:init (at r1 b1) (heading r1 north)
+         (free a1) (free a2) (free a3) (free b2) (free b3) (free c1) (free c2) (free c3)
+         (above a1 b1) (above a2 b2) (above a3 b3) (above b1 c1) (above b2 c2) (above b3 c3)
+         (left-of a1 a2) (left-of a2 a3) (left-of b1 b2) (left-of b2 b3)
+         (left-of c1 c2) (left-of c2 c3)
+         (clockwise north east) (clockwise east south) (clockwise south west)
+         (clockwise west north)
+         (track a1 c1) (track c1 a1) (track a3 c3)
+         (rock b2) (water c3) (sand a3) (sand c1))
+  (:goal (and (dug a3) (dug c1) (dug c2))))
