@@ -70,9 +70,26 @@ class GoalEffects:
         return self.parts if self.fires is None else (*self.parts, self.fires)
 
 
+_STATIC_KEPT = 8
+_static_names: dict[int, tuple[Domain, frozenset[str]]] = {}
+
+
+def _static(domain: Domain) -> frozenset[str]:
+    """The predicates and functions no effect changes, kept for the last few domains
+    (menus ask for every argument they open)."""
+    kept = _static_names.get(id(domain))
+    if kept is not None and kept[0] is domain:
+        return kept[1]
+    static = (frozenset(domain.predicates) | frozenset(domain.functions)) - changed_names(domain)
+    if len(_static_names) >= _STATIC_KEPT:
+        _static_names.pop(next(iter(_static_names)))
+    _static_names[id(domain)] = (domain, static)
+    return static
+
+
 def goal_effects(domain: Domain, action: Action) -> GoalEffects:
     """The effects of ``action`` that a goal asks for (module docstring)."""
-    static = (frozenset(domain.predicates) | frozenset(domain.functions)) - changed_names(domain)
+    static = _static(domain)
     dropped: list[tuple[Condition, Condition]] = []
 
     def parts_of(effects: tuple[Effect, ...]) -> list[tuple[Condition, Condition | None]]:
