@@ -95,9 +95,9 @@ def action_template(name: str, source: str, domain: Domain | None, file: str) ->
         template = ActionTemplate.parse(source, None if action is None else len(action.params))
     except TemplateError as error:
         raise VocabularyError(file, key, str(error)) from None
-    if action is not None:
+    if action is not None and domain is not None:
         named = template.arguments
-        effects = effect_parameters(action)
+        effects = effect_parameters(domain, action)
         missing = [
             f"{{{i}}} ({p.name})"
             for i, p in enumerate(action.params)
