@@ -6,7 +6,7 @@ import pytest
 
 from schemas.goals import ActionGoal, ArgumentChoice
 from services.goals import EntryKind, GoalMenu
-from services.pddl import parse_domain, parse_problem
+from services.pddl import PlanOutcome, parse_domain, parse_problem, run_fast_downward
 from services.pddl.semantics import holds, successor
 from services.world.goal_condition import compile_goal
 from services.world.goal_effects import NoGoalEffect, why_no_goal
@@ -84,3 +84,12 @@ def test_the_root_menu_offers_only_actions_with_a_goal(problem):
     menu = GoalMenu(problem)
     offered = {e.label for e in menu.menu.entries if e.kind is EntryKind.ACTION}
     assert offered == {"service", "board"}
+
+
+@pytest.mark.integration
+def test_fast_downward_plans_a_conditional_goal(problem):
+    service = problem.domain.actions["service"]
+    goal = compile_goal(problem, service, [("mon", "tue"), ("north", "south")])
+    result = run_fast_downward(goal.task(problem), time_limit_s=20)
+    assert result.outcome is PlanOutcome.SOLVED, result.output_tail
+    assert [(s.action, s.args) for s in result.steps] == [("service", ("mon", "north"))]
