@@ -53,10 +53,13 @@ def wait_until(condition: Callable[[], T | None], timeout_s: float, what: str) -
 
 class RunningStack:
     """`refplan up --stack STACK --recordings DIR --port <free>`; use as a context manager
-    (leaving it kills whatever is left)."""
+    (leaving it kills whatever is left). DIR is `recordings`, by default
+    `<folder>/recordings`."""
 
-    def __init__(self, stack_file: Path, folder: Path, log: IO[str]) -> None:
-        self.recordings = folder / "recordings"
+    def __init__(
+        self, stack_file: Path, folder: Path, log: IO[str], recordings: Path | None = None
+    ) -> None:
+        self.recordings = recordings or folder / "recordings"
         self.recordings.mkdir(parents=True, exist_ok=True)
         self.info_file = stackinfo.checkout_info_path(self.recordings)
         self.port = free_port()

@@ -28,6 +28,7 @@ from services.cli.exits import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED
 
 COMMANDS: tuple[str, ...] = (
     "up",
+    "run",
     "status",
     "gen",
     "inspect",
