@@ -19,8 +19,9 @@ import threading
 import time
 import uuid
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 from schemas.clock import CLOCK, Clock
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL, CancelGoal, SubmitGoal
@@ -30,6 +31,7 @@ from services.bench.experiment_figures import RunFigures, run_figures
 from services.bench.experiment_stack import StackFiles, derive_stack
 from services.bench.faults_bench import GoalFollower
 from services.bench.running_stack import RunningStack, wait_until
+from services.bench.stats import percentile
 from services.cli.client import CommandError
 from services.cli.menu_prompt import ChoiceRefused, refusal_text
 from services.cli.session import RemoteSession
@@ -129,9 +131,16 @@ def run_experiment(
             clock = _Clock()
             bus.subscribe(EXECUTOR_EVENTS, follower.on_event)
             bus.subscribe(CLOCK, clock.on_tick)
-            _submit(up, scenario, goal_id, progress)
-            submitted_ns = clock.now()[0]
-            ended_by = _wait_for_end(up, scenario, goal_id, follower, clock, submitted_ns, progress)
+            try:
+                _submit(up, scenario, goal_id, progress)
+                submitted_ns = clock.now()[0]
+                ended_by = _wait_for_end(
+                    up, scenario, goal_id, follower, clock, submitted_ns, progress
+                )
+            except KeyboardInterrupt:
+                progress("interrupted: stopping the stack (its recording is kept)")
+                up.stop()
+                raise
             up.stop()
         run_wall_s = time.monotonic() - started
         kept_log = recordings / info.run_id / "up.log"
@@ -224,4 +233,42 @@ def _wait_for_end(
     return ended_by
 
 
-__all__ = ["ConfigError", "ExperimentRun", "ScenarioRefused", "run_experiment", "stack_files"]
+def outcome_fields(run: ExperimentRun) -> dict[str, Any]:
+    """The outcome of a run as `refplan run` prints it (and `refplan bench loop` lists)."""
+    figures = run.figures
+    errors = list(figures.perception_errors_mm)
+    p95 = percentile(errors, 95)
+    return {
+        "scenario": run.scenario,
+        "run_id": run.run_id,
+        "outcome": figures.outcome,
+        "reason": figures.reason,
+        "ended_by": run.ended_by,
+        "actions_scheduled": figures.actions_scheduled,
+        "actions_succeeded": figures.actions_succeeded,
+        "replans": figures.replans,
+        "sim_s": _round(figures.sim_s),
+        "wall_s": _round(figures.wall_s),
+        "run_wall_s": _round(run.run_wall_s),
+        "disturbances": [
+            {key: _round(value) for key, value in asdict(d).items()} for d in figures.disturbances
+        ],
+        "perception_detections": len(errors),
+        "perception_error_p95_mm": _round(p95),
+        "recording": str(run.recording),
+        "log": str(run.log),
+    }
+
+
+def _round(value: Any) -> Any:
+    return round(value, 3) if isinstance(value, float) else value
+
+
+__all__ = [
+    "ConfigError",
+    "ExperimentRun",
+    "ScenarioRefused",
+    "outcome_fields",
+    "run_experiment",
+    "stack_files",
+]

@@ -16,13 +16,16 @@ from services.bench import (
     faults_bench,
     goals_bench,
     hpn_bench,
+    loop_bench,
     perception_bench,
     sim_bench,
     steps_bench,
 )
 from services.bench.errors import BenchError
 from services.bench.fd_baseline import DEFAULT_MEMORY_CAP_MB, DEFAULT_TIME_CAP_S
+from services.cli.run import rate
 from services.runtime.config import ConfigError
+from services.supervisor.launch import REPO_ROOT
 from services.tableclear.config import DEFAULT_CONFIG, load_config
 from services.tableclear.optimum import DEFAULT_MAX_CUPS
 from services.tableclear.order import PickOrder
@@ -33,7 +36,7 @@ Number = TypeVar("Number", int, float)
 NAME = "bench"
 HELP = (
     "Run a benchmark: goal menus, menu steps, a PDDL corpus, the simulation, perception, "
-    "the bus, the fault campaign, table clearing (HPN)."
+    "the bus, the fault campaign, table clearing (HPN), the experiment loop."
 )
 
 GOALS_DESCRIPTION = """\
@@ -349,6 +352,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     hpn.add_argument("--json", action="store_true", help="print the figures as JSON")
     hpn.set_defaults(_bench=_run_hpn)
+
+    loop = sub.add_parser(
+        "loop",
+        help="the paper's experiment run after run, disturbed at four moments, varied placements",
+        description=loop_bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    loop.add_argument("--runs", type=_positive(int), default=10, help="runs (default: 10)")
+    loop.add_argument("--seed", type=int, default=0, help="draws the cups' spots (default: 0)")
+    loop.add_argument(
+        "--rate",
+        type=rate,
+        default="max",
+        help="the simulation's real-time factor (default: %(default)s)",
+    )
+    loop.add_argument(
+        "--dir",
+        type=Path,
+        default=REPO_ROOT / "recordings" / "loop",
+        help="the runs' scenes, recordings and logs (default: %(default)s)",
+    )
+    loop.add_argument("--json", action="store_true", help="print the figures as JSON")
+    loop.set_defaults(
+        _bench=lambda args: loop_bench.run(
+            args.runs, args.seed, args.dir, args.rate, progress=_progress
+        )
+    )
 
 
 def _names(known: tuple[str, ...]) -> Callable[[str], list[str]]:

@@ -16,13 +16,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from services.bench.errors import BenchError
-from services.bench.experiment import ExperimentRun, run_experiment, stack_files
-from services.bench.stats import percentile
+from services.bench.experiment import outcome_fields, run_experiment, stack_files
 from services.cli.exits import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from services.runtime.config import ConfigError
 from services.scenarios.experiment import load_scenario
@@ -71,37 +69,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="folder for the run's recording and run folder (default: %(default)s)",
     )
     parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
-
-
-def outcome_fields(run: ExperimentRun) -> dict[str, Any]:
-    """The outcome of a run as the command prints it (and `refplan bench loop` reads)."""
-    figures = run.figures
-    errors = list(figures.perception_errors_mm)
-    p95 = percentile(errors, 95)
-    return {
-        "scenario": run.scenario,
-        "run_id": run.run_id,
-        "outcome": figures.outcome,
-        "reason": figures.reason,
-        "ended_by": run.ended_by,
-        "actions_scheduled": figures.actions_scheduled,
-        "actions_succeeded": figures.actions_succeeded,
-        "replans": figures.replans,
-        "sim_s": _round(figures.sim_s),
-        "wall_s": _round(figures.wall_s),
-        "run_wall_s": _round(run.run_wall_s),
-        "disturbances": [
-            {key: _round(value) for key, value in asdict(d).items()} for d in figures.disturbances
-        ],
-        "perception_detections": len(errors),
-        "perception_error_p95_mm": _round(p95),
-        "recording": str(run.recording),
-        "log": str(run.log),
-    }
-
-
-def _round(value: Any) -> Any:
-    return round(value, 3) if isinstance(value, float) else value
 
 
 def run(args: argparse.Namespace) -> int:
