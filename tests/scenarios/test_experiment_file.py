@@ -52,7 +52,9 @@ def test_every_shipped_scenario_loads_with_its_files(path: Path) -> None:
 def test_the_paper_scenario_gives_the_goal_as_a_menu_path() -> None:
     scenario = load_scenario(PAPER)
     assert scenario.menu == ("drop", "the dining table")
-    assert scenario.disturbances == (REPO / "domains/household/problems/fetch-cup.disturbances.toml")
+    assert scenario.disturbances == (
+        REPO / "domains/household/problems/fetch-cup.disturbances.toml"
+    )
     assert scenario.stack == REPO / "deploy/stacks/sim.toml"
 
 
@@ -98,7 +100,7 @@ def test_a_scenario_whose_scene_is_broken_is_refused_before_anything_starts(
 ) -> None:
     path = write(tmp_path, GOOD)
     (tmp_path / "scene.toml").write_text('domain = "nowhere.pddl"\n')
-    with pytest.raises(ConfigError, match="scene.toml"):
+    with pytest.raises(ConfigError, match=r"scene\.toml"):
         stack_files(load_scenario(path))
 
 
@@ -123,7 +125,9 @@ def test_the_derived_stack_takes_the_scenario_files_everywhere(tmp_path: Path) -
 
 def test_an_undisturbed_scenario_runs_with_an_empty_script(tmp_path: Path) -> None:
     path = write(tmp_path, GOOD.replace('scene = "scene.toml"', f'scene = "{SCENE}"'))
-    derived = load_stack(derive_stack(tmp_path / "stack.toml", stack_files(load_scenario(path)), tmp_path))
+    derived = load_stack(
+        derive_stack(tmp_path / "stack.toml", stack_files(load_scenario(path)), tmp_path)
+    )
     sim = next(s for s in derived.services if s.name == "sim").command
     script = Path(sim[sim.index("--disturbances") + 1])
     assert tomllib.loads(script.read_text()) == {}

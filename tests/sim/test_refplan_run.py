@@ -42,7 +42,8 @@ def test_refplan_run_reaches_the_papers_goal_after_a_replan(tmp_path: Path) -> N
     assert 0 < disturbance["applied_sim_s"] < disturbance["dispatched_sim_s"]
     assert disturbance["replan_latency_sim_s"] > 0
     assert disturbance["decision_latency_wall_s"] is not None
-    assert 0 < outcome["sim_s"] and 0 < outcome["wall_s"] < outcome["run_wall_s"]
+    assert outcome["sim_s"] > 0
+    assert 0 < outcome["wall_s"] < outcome["run_wall_s"]
     assert outcome["perception_detections"] > 0
     assert outcome["perception_error_p95_mm"] < 10
     recording = Path(outcome["recording"])
