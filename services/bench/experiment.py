@@ -34,6 +34,7 @@ from services.bench.running_stack import RunningStack, wait_until
 from services.bench.stats import percentile
 from services.cli.client import CommandError
 from services.cli.menu_prompt import ChoiceRefused, refusal_text
+from services.cli.render import event_text
 from services.cli.session import RemoteSession
 from services.recorder.errors import RecorderError
 from services.recorder.runs import open_run
@@ -122,9 +123,12 @@ def run_experiment(
         log_path = folder / "up.log"
         started = time.monotonic()
         with log_path.open("w") as log, RunningStack(stack_file, folder, log, recordings) as up:
-            info = up.info(READY_S)
-            progress(f"run {info.run_id}: starting {count} services of stack {stack_file.stem}")
-            up.wait_ready(count, READY_S)
+            try:
+                info = up.info(READY_S)
+                progress(f"run {info.run_id}: starting {count} services of {stack_file.stem}")
+                up.wait_ready(count, READY_S)
+            except BenchError as error:
+                raise BenchError(f"the stack did not start: {error}\n{_tail(log_path)}") from None
             progress("all services ready; submitting the goal")
             bus = up.bus()
             follower = GoalFollower(goal_id)
@@ -156,6 +160,12 @@ def run_experiment(
     return ExperimentRun(
         scenario.name, info.run_id, recording, kept_log, figures, ended_by, run_wall_s
     )
+
+
+def _tail(log_path: Path, lines: int = 15) -> str:
+    """The last lines the supervisor and the services wrote (why a start failed)."""
+    text = log_path.read_text(errors="replace").splitlines()[-lines:]
+    return "\n".join(f"  | {line}" for line in text) or "  (the log is empty)"
 
 
 def _submit(
@@ -213,7 +223,7 @@ def _wait_for_end(
         if follower.end() is not None:
             return "goal"
         for event in follower.seen()[reported:]:
-            progress(f"{goal_id}: {type(event.event).__name__} at {event.stamp_ns / 1e9:.2f} s")
+            progress(f"{event.stamp_ns / 1e9:7.2f} s  {event_text(event)}")
         reported = len(follower.seen())
         stamp_ns, still_s = clock.now()
         if stamp_ns > limit_ns:

@@ -34,8 +34,10 @@ def test_refplan_run_reaches_the_papers_goal_after_a_replan(tmp_path: Path) -> N
     assert outcome["replans"] >= 1
     # The step events the command followed live on the bus (its progress on stderr) are
     # the ones the figures counted from the recording.
-    assert result.stderr.count(": StepStarted at ") == outcome["actions_scheduled"]
-    assert result.stderr.count(": StepSucceeded at ") == outcome["actions_succeeded"]
+    steps = [line for line in result.stderr.splitlines() if " step " in line]
+    assert sum("(skill " in line and " done " not in line and " failed " not in line
+               for line in steps) == outcome["actions_scheduled"]  # fmt: skip
+    assert sum(" done (skill " in line for line in steps) == outcome["actions_succeeded"]
     assert outcome["actions_succeeded"] < outcome["actions_scheduled"]  # the failed grasp
     (disturbance,) = outcome["disturbances"]
     assert disturbance["disturbance_id"] == "person-moves-cup"
