@@ -220,11 +220,12 @@ def _wait_for_end(
 
     def over() -> str | None:
         nonlocal reported
+        seen = follower.seen()
+        for event in seen[reported:]:
+            progress(f"{event.stamp_ns / 1e9:7.2f} s  {event_text(event)}")
+        reported = len(seen)
         if follower.end() is not None:
             return "goal"
-        for event in follower.seen()[reported:]:
-            progress(f"{event.stamp_ns / 1e9:7.2f} s  {event_text(event)}")
-        reported = len(follower.seen())
         stamp_ns, still_s = clock.now()
         if stamp_ns > limit_ns:
             return "sim limit"
@@ -233,6 +234,8 @@ def _wait_for_end(
         return None
 
     ended_by = wait_until(over, float("inf"), "the goal to end")
+    for event in follower.seen()[reported:]:  # those that came with the end
+        progress(f"{event.stamp_ns / 1e9:7.2f} s  {event_text(event)}")
     if ended_by != "goal":
         progress(f"{goal_id}: {ended_by}; cancelling it")
         try:
