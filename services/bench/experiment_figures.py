@@ -78,7 +78,7 @@ class RunFigures:
 
 
 @dataclass
-class _Timeline:
+class Timeline:
     """The recording's messages this module reads, in log-time order."""
 
     events: list[tuple[RecordedMessage, ExecutionEvent]] = field(default_factory=list)
@@ -96,8 +96,8 @@ def _path(topic: str) -> str:
     return topic.split("/", 2)[2] if topic.count("/") >= 2 else topic
 
 
-def _timeline(run: RecordedRun, goal_id: str) -> _Timeline:
-    line = _Timeline()
+def _timeline(run: RecordedRun, goal_id: str) -> Timeline:
+    line = Timeline()
     for message in run.messages:
         path = _path(message.channel.topic)
         data = message.data
@@ -133,7 +133,7 @@ def _timeline(run: RecordedRun, goal_id: str) -> _Timeline:
     return line
 
 
-def applied_disturbances(line: _Timeline) -> list[tuple[str, int]]:
+def applied_disturbances(line: Timeline) -> list[tuple[str, int]]:
     """(disturbance id, sim ns it took effect) of every armed disturbance that fired."""
     applied: list[tuple[str, int]] = []
     pending: list[Disturbance] = []
@@ -157,7 +157,7 @@ def applied_disturbances(line: _Timeline) -> list[tuple[str, int]]:
     return sorted(applied, key=lambda entry: entry[1])
 
 
-def _disturbance_figures(line: _Timeline, disturbance_id: str, at_ns: int) -> DisturbanceFigures:
+def _disturbance_figures(line: Timeline, disturbance_id: str, at_ns: int) -> DisturbanceFigures:
     dispatched: RecordedMessage | None = None
     replanned = False
     for message, event in line.events:
@@ -181,7 +181,7 @@ def _disturbance_figures(line: _Timeline, disturbance_id: str, at_ns: int) -> Di
     )
 
 
-def _perception_errors_mm(line: _Timeline) -> list[float]:
+def _perception_errors_mm(line: Timeline) -> list[float]:
     errors = []
     for frame in line.seen:
         truth = line.truth.get(frame.stamp_ns)
