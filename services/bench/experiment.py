@@ -147,11 +147,9 @@ def run_experiment(
                 raise
             up.stop()
         run_wall_s = time.monotonic() - started
-        kept_log = recordings / info.run_id / "up.log"
-        if kept_log.parent.is_dir():
-            shutil.copyfile(log_path, kept_log)
-        else:
-            kept_log = log_path
+        kept_log = recordings / info.run_id / "up.log"  # the run folder outlives the stack
+        kept_log.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(log_path, kept_log)
     recording = recordings / f"{info.run_id}.mcap"
     try:
         figures = run_figures(open_run(recording), goal_id)
