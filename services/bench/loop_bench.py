@@ -12,7 +12,8 @@ and every cup starts at a spot of its shelf drawn from --seed (x within -5..+2 c
 within +-15 cm of the scene's spot).
 
 Every figure is read from the runs' recordings (`experiment_figures`):
-  runs, reached; actions_scheduled, actions_succeeded, replans (sums over the runs);
+  runs, reached, not_started (the stack did not start: counted as not reached);
+  actions_scheduled, actions_succeeded, replans (sums over the runs);
   sim_s_median, wall_s_median: the goal, submission to its end;
   replan_latency_sim_s_median: disturbance applied -> the new plan's first step dispatched
     (sim time); decision_latency_wall_s_median, _p95: the first camera frame showing the
@@ -31,7 +32,13 @@ from pathlib import Path
 from typing import Any
 
 from services.bench.errors import BenchError
-from services.bench.experiment import ExperimentRun, outcome_fields, run_experiment, stack_files
+from services.bench.experiment import (
+    ExperimentRun,
+    ScenarioRefused,
+    outcome_fields,
+    run_experiment,
+    stack_files,
+)
 from services.bench.scene_variants import placed
 from services.bench.stats import percentile
 from services.runtime.config import ConfigError
@@ -83,13 +90,22 @@ def run(
         except ConfigError as error:
             raise BenchError(str(error)) from None
         progress(f"run {index + 1}/{runs}: {moment} ({scenario.name}), spots {spots}")
-        result = run_experiment(
-            scenario,
-            folder / "recordings",
-            files=files,
-            goal_id=f"loop{index}",
-            progress=progress,
-        )
+        try:
+            result = run_experiment(
+                scenario,
+                folder / "recordings",
+                files=files,
+                goal_id=f"loop{index}",
+                progress=progress,
+            )
+        except ScenarioRefused:
+            raise  # the scenario is wrong: every run would be
+        except BenchError as error:
+            # A stack that did not start is a run that did not reach the goal.
+            progress(f"run {index + 1}/{runs}: not started: {error}")
+            rows.append({"moment": moment, "spots": spots, "outcome": "not started",
+                         "reason": str(error).splitlines()[0]})  # fmt: skip
+            continue
         results.append(result)
         fields = outcome_fields(result)
         rows.append({"moment": moment, "spots": spots, **fields})
@@ -97,10 +113,14 @@ def run(
             f"run {index + 1}/{runs}: {fields['outcome']}, {fields['actions_scheduled']} actions, "
             f"{fields['replans']} replans, {fields['run_wall_s']} s wall"
         )
-    return summary(results, rows, seed)
+    return summary(results, rows, seed, runs)
 
 
-def summary(results: list[ExperimentRun], rows: list[dict[str, Any]], seed: int) -> dict[str, Any]:
+def summary(
+    results: list[ExperimentRun], rows: list[dict[str, Any]], seed: int, runs: int
+) -> dict[str, Any]:
+    """The figures over the runs that started (`runs` counts all, `not_started` those
+    whose stack did not start)."""
     figures = [r.figures for r in results]
     disturbances = [d for f in figures for d in f.disturbances]
     replan = [d.replan_latency_sim_s for d in disturbances if d.replan_latency_sim_s is not None]
@@ -119,8 +139,9 @@ def summary(results: list[ExperimentRun], rows: list[dict[str, Any]], seed: int)
 
     return {
         "seed": seed,
-        "runs": len(results),
+        "runs": runs,
         "reached": sum(f.outcome == "reached" for f in figures),
+        "not_started": runs - len(results),
         "actions_scheduled": sum(f.actions_scheduled for f in figures),
         "actions_succeeded": sum(f.actions_succeeded for f in figures),
         "replans": sum(f.replans for f in figures),
