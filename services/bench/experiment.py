@@ -45,7 +45,10 @@ from services.supervisor.stack import load_stack
 from services.world.disturbance_script import load_script
 from services.world.scene import load_scene
 
-READY_S = 120.0  # SAPIEN's start-up included (NOTES: 7-14 s for the first frame)
+# Each service's start-up bound in a run: SAPIEN takes 7-14 s on an idle machine (NOTES)
+# and passed the stack's 60 s with 12 processes busy on the 2 cores.
+SERVICE_READY_S = 180.0
+READY_S = 400.0  # the whole stack (services start one after another where they depend)
 STALL_WALL_S = 30.0  # the sim clock did not move for this long: the run is given up
 CANCEL_S = 10.0
 REQUEST_S = 10.0
@@ -82,6 +85,7 @@ def stack_files(
         problem=(scene_path.parent / loaded.spec.problem).resolve(),
         disturbances=scenario.disturbances,
         rate=rate,
+        ready_timeout_s=SERVICE_READY_S,
     )
 
 

@@ -32,6 +32,7 @@ class StackFiles:
     problem: Path
     disturbances: Path | None
     rate: str | None = None  # None: the stack's own
+    ready_timeout_s: float = 0.0  # each service's start-up bound at least this (0: the stack's)
 
 
 def derive_stack(stack_file: Path, files: StackFiles, folder: Path) -> Path:
@@ -55,6 +56,15 @@ def derive_stack(stack_file: Path, files: StackFiles, folder: Path) -> Path:
     )
     if files.rate is not None:
         derived = replaced(derived, {"--rate": files.rate}, str(stack_file))
+    derived = msgspec.structs.replace(
+        derived,
+        services=[
+            msgspec.structs.replace(
+                s, ready_timeout_s=max(s.ready_timeout_s, files.ready_timeout_s)
+            )
+            for s in derived.services
+        ],
+    )
     check_stack(derived, str(stack_file))
     path = folder / f"{stack.name}.toml"
     path.write_text(dump_stack(derived))

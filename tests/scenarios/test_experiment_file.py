@@ -121,6 +121,7 @@ def test_the_derived_stack_takes_the_scenario_files_everywhere(tmp_path: Path) -
     assert after("sim", "--rate") == ["max"]
     assert f"problem={two_cups}" in after("recorder", "--input")
     assert f"disturbances={scenario.disturbances}" in after("recorder", "--input")
+    assert all(s.ready_timeout_s >= 180 for s in derived.services)  # SAPIEN on a busy machine
 
 
 def test_an_undisturbed_scenario_runs_with_an_empty_script(tmp_path: Path) -> None:
