@@ -81,13 +81,42 @@ class MenuEntry(msgspec.Struct, frozen=True, kw_only=True):
     `MenuChoose`: for the controls ``back``, ``any`` and ``other`` a reserved key
     (``:back``, ``:any``, ``:other``; no object or label can start with ``:``), for the
     others the label, or the index when the label alone would not single it out. Views
-    written before keys existed carry none (``""``): choose by index or label."""
+    written before keys existed carry none (``""``): choose by index or label.
+
+    ``impossible`` is set (to the planner's reason) on an entry that leads to a goal the
+    planner proved impossible in this world: the entry is shown, but not taken."""
 
     label: str
     formula: str
     objects: tuple[str, ...]
     kind: EntryKind = EntryKind.REFINE
     key: str = ""
+    impossible: str = ""
+
+
+class VerdictStatus(enum.StrEnum):
+    """The planner's check of a complete goal before it may be submitted.
+    ``CHECKING``: asked, no answer yet (not submittable); ``ACHIEVABLE``: a plan exists
+    (or the goal holds already); ``IMPOSSIBLE``: proved that no plan exists (never
+    submittable); ``UNDECIDED``: not decided within the planner's search budget, or the
+    planner could not be asked (submittable, said so, never as certain)."""
+
+    CHECKING = "checking"
+    ACHIEVABLE = "achievable"
+    IMPOSSIBLE = "impossible"
+    UNDECIDED = "undecided"
+
+
+class GoalVerdict(msgspec.Struct, frozen=True, kw_only=True):
+    """What the planner said of the goal `goal` (its words) in the world at `revision`;
+    `outcome` is the planner's `PlanOutcome` value ("" while checking), `reason` its
+    explanation for people."""
+
+    status: VerdictStatus
+    goal: str = ""
+    revision: int = -1
+    outcome: str = ""
+    reason: str = ""
 
 
 class MenuView(Message, frozen=True, kw_only=True):
@@ -101,6 +130,10 @@ class MenuView(Message, frozen=True, kw_only=True):
     goal: Goal | None = None
     dropped: tuple[str, ...] = ()  # choices that became impossible after a world change
     closed: bool = False  # the session's last view: it takes no more requests
+    # The planner's check of the complete goal; right after a goal was proved impossible
+    # (the session then went back one step), that verdict. None: nothing was checked (an
+    # incomplete menu, or menus without a planner).
+    verdict: GoalVerdict | None = None
 
 
 class MenuOpen(Message, frozen=True, kw_only=True, tag=True):
@@ -121,7 +154,8 @@ class MenuClose(Message, frozen=True, kw_only=True, tag=True):
 
 
 class MenuSubmit(Message, frozen=True, kw_only=True, tag=True):
-    """Hand the session's complete goal to the executor under `goal_id`."""
+    """Hand the session's complete goal to the executor under `goal_id`; refused while
+    the planner checks it and for a goal proved impossible (`GoalVerdict`)."""
 
     session_id: str
     goal_id: str

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 from services.goals.errors import GoalsError
-from services.goals.service import GoalsService
+from services.goals.service import DEFAULT_CHECK_BUDGET_S, GoalsService
 from services.goals.sessions import DEFAULT_MAX_SESSIONS, SessionTable
 from services.goals.vocabulary import Vocabulary
 from services.pddl import PddlError, load_domain, load_problem
@@ -49,12 +50,28 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         default=2.0,
         help="how long to wait at start for the kb's state (default: %(default)s)",
     )
+    parser.add_argument(
+        "--check-budget-s",
+        type=float,
+        default=DEFAULT_CHECK_BUDGET_S,
+        metavar="S",
+        help="CPU seconds of planner search to check each complete goal before it may be "
+        "submitted; one not decided within them is offered as undecided "
+        "(default: %(default)s)",
+    )
     parser.add_argument("--name", default="goals", help="service name (default: %(default)s)")
     return parser.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    if not (math.isfinite(args.check_budget_s) and args.check_budget_s > 0):
+        print(
+            f"goals: error: --check-budget-s must be a positive number of seconds, "
+            f"got {args.check_budget_s!r}",
+            file=sys.stderr,
+        )
+        return 2
     vocabulary_path = args.vocabulary
     if vocabulary_path is None and (args.domain.parent / VOCABULARY_FILE).is_file():
         vocabulary_path = args.domain.parent / VOCABULARY_FILE
@@ -71,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
 
     def serve(ctx: ServiceContext) -> None:
         table = SessionTable(problem, vocabulary, max_sessions=args.max_sessions)
-        service = GoalsService(ctx.bus, table)
+        service = GoalsService(ctx.bus, table, check_budget_s=args.check_budget_s)
         service.start()
         service.catch_up(args.kb_timeout_s)
         ctx.ready()

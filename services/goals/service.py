@@ -20,12 +20,23 @@ Rules
       drops the token of a dead client itself (at once on loopback, after its transport
       lease elsewhere), so nothing here keeps time; sessions without a token stay open
       until closed. An open of a session whose token has already gone is refused.
+    - A complete goal is checked by the planner before it may be submitted
+      (`services.goals.verified`): PLANNER_PLAN is asked in the background with the
+      search budget `check_budget_s` (CPU seconds: the planner's bound, not a clock of
+      this service), and the answer is taken as an input, so the menus answer meanwhile.
+      MenuSubmit while the planner checks, or of no complete goal, is CONFLICT / INVALID;
+      a choice of an entry marked impossible is INVALID, with the planner's reason.
+    - What no other recorded message places is said on `inputs/goals` as it is taken
+      (`schemas.taken`): each planner answer and each change of an owner token, so
+      decision replay gives a replayed goals service the same inputs at the same places.
 """
 
 from __future__ import annotations
 
 import logging
 from collections import OrderedDict
+
+import msgspec
 
 from schemas.errors import ErrorCode
 from schemas.execution import EXECUTOR_GOAL, SubmitGoal
@@ -41,6 +52,8 @@ from schemas.goals import (
     MenuSubmit,
     MenuView,
 )
+from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
+from schemas.taken import TAKEN_INPUTS, ReplyTaken, TakenChange, TakenInput, TokenSeen
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
 from services.goals.sessions import (
     BadChoice,
@@ -49,19 +62,40 @@ from services.goals.sessions import (
     TooManySessions,
     UnknownSession,
 )
+from services.goals.verified import (
+    Changes,
+    Check,
+    ImpossibleChoice,
+    NotSubmittable,
+    StillChecking,
+    VerifiedSessions,
+)
+from services.pddl.fast_downward import wall_deadline_s
 from services.runtime.bus import Bus, RequestError, ServiceError
+from services.runtime.inflight import request_in_background
 from services.world.facts import state_of
 from services.world.goal_effects import why_no_goal
 
 log = logging.getLogger("refplan.goals")
+SERVICE = "goals"
 # Owners whose token went before their open arrived; a few suffice (ids are not reused).
 _GONE_OWNERS_KEPT = 256
+DEFAULT_CHECK_BUDGET_S = 10.0  # CPU seconds of search for a complete goal's check
+# A check may wait behind a plan the planner is making (one at a time): its reply is
+# awaited for that long beyond the check's own wall deadline.
+PLANNER_QUEUE_S = 60.0
+PLANNER_PATIENCE_S = 10.0  # a planner that is not up (yet) is asked again this long
+CHECK_GOAL_ID = "menu-check"
 
 
 class GoalsService:
-    def __init__(self, bus: Bus, table: SessionTable) -> None:
+    def __init__(
+        self, bus: Bus, table: SessionTable, *, check_budget_s: float = DEFAULT_CHECK_BUDGET_S
+    ) -> None:
         self.bus = bus
         self.table = table
+        self.sessions = VerifiedSessions(table)
+        self.check_budget_s = check_budget_s
         self.states_seen = 0
         problem = table.problem
         self._objects = dict(problem.all_objects())
@@ -108,11 +142,10 @@ class GoalsService:
                 world.revision,
             )
         self.states_seen += 1
-        views = self.table.update(state_of(world), world.revision, world.stamp_ns)
-        if views:
-            log.info("revision %d: %d session(s) rebased", world.revision, len(views))
-        for view in views:
-            self._push(view)
+        changes = self.sessions.update(state_of(world), world.revision, world.stamp_ns)
+        if changes.views:
+            log.info("revision %d: %d session(s) rebased", world.revision, len(changes.views))
+        self._carry_out(changes)
 
     def refusal(self, world: WorldState) -> str:
         """Why `world` cannot be the sessions' world ("" if it can)."""
@@ -135,6 +168,7 @@ class GoalsService:
     def on_owner(self, key: str, alive: bool) -> None:
         """A session's client token came or went: gone closes the session."""
         session_id = key.rsplit("/", 1)[-1]
+        self._took(TokenSeen(key=key, alive=alive))
         if alive:
             self._gone_owners.pop(session_id, None)
             return
@@ -144,9 +178,10 @@ class GoalsService:
                 self._gone_owners.popitem(last=False)
             return
         log.info("session %s closed: its client went away without closing it", session_id)
-        self._push(self.table.close(session_id))
+        self._push(self.sessions.close(session_id))
 
     def on_request(self, request: MenuRequest, _key: str) -> MenuView:
+        changes = Changes()
         try:
             match request:
                 case MenuOpen(session_id=session_id) if session_id in self._gone_owners:
@@ -154,35 +189,35 @@ class GoalsService:
                         ErrorCode.INVALID, f"session {session_id!r}: its client is gone"
                     )
                 case MenuOpen(session_id=session_id):
-                    view = self.table.open(session_id)
+                    changes = self.sessions.open(session_id)
                 case MenuChoose(session_id=session_id, entry=entry):
-                    view = self.table.choose(session_id, entry)
+                    changes = self.sessions.choose(session_id, entry)
                 case MenuBack(session_id=session_id):
-                    view = self.table.back(session_id)
+                    changes = self.sessions.back(session_id)
                 case MenuClose(session_id=session_id):
-                    view = self.table.close(session_id)
+                    changes.views.append(self.sessions.close(session_id))
                 case MenuSubmit(session_id=session_id, goal_id=goal_id):
-                    return self._submit(self.table.view(session_id), goal_id)
+                    return self._submit(self.sessions.submittable(session_id), goal_id)
                 case _:
                     raise ServiceError(
                         ErrorCode.INVALID, f"unexpected request {type(request).__name__}"
                     )
         except UnknownSession as error:
             raise ServiceError(ErrorCode.NOT_FOUND, str(error)) from None
-        except (BadChoice, BadSessionId) as error:
+        except (BadChoice, BadSessionId, ImpossibleChoice) as error:
+            raise ServiceError(ErrorCode.INVALID, str(error)) from None
+        except StillChecking as error:
+            raise ServiceError(ErrorCode.CONFLICT, str(error)) from None
+        except NotSubmittable as error:
             raise ServiceError(ErrorCode.INVALID, str(error)) from None
         except TooManySessions as error:
             raise ServiceError(ErrorCode.UNAVAILABLE, str(error)) from None
-        self._push(view)
-        return view
+        self._carry_out(changes)
+        return changes.views[0]
 
     def _submit(self, view: MenuView, goal_id: str) -> MenuView:
-        """The session's goal to the executor; the executor's refusal comes back as is."""
-        if not view.complete or view.goal is None:
-            raise ServiceError(
-                ErrorCode.INVALID,
-                f"session {view.session_id!r} has no complete goal yet: {view.title}",
-            )
+        """The session's checked goal to the executor; its refusal comes back as is."""
+        assert view.goal is not None  # `submittable` said so
         try:
             self.bus.request(
                 EXECUTOR_GOAL,
@@ -194,6 +229,59 @@ class GoalsService:
         log.info("session %s submitted as goal %s", view.session_id, goal_id)
         return view
 
+    # -- the planner's checks --------------------------------------------------------------
+    def _check(self, check: Check) -> None:
+        """Ask the planner about `check` in the background; its answer is an input."""
+        request = PlanRequest(
+            stamp_ns=self.table.stamp_ns,
+            domain=self._domain,
+            revision=check.revision,
+            goal=check.goal,
+            goal_id=CHECK_GOAL_ID,
+            time_limit_s=self.check_budget_s,
+        )
+        key = self.bus.key(PLANNER_PLAN)
+        asked = msgspec.to_builtins(request)
+
+        def on_reply(reply: PlanReply) -> None:
+            self._took(ReplyTaken(key=key, request=asked))
+            log.info("check of %s: %s %s", check.words, reply.outcome.value, reply.reason)
+            self._carry_out(
+                self.sessions.on_verdict(check, reply.outcome, reply.reason, reply.revision)
+            )
+
+        def on_error(error: RequestError) -> None:
+            self._took(ReplyTaken(key=key, request=asked, ok=False))
+            reason = f"the planner could not check it ({error.code.value}: {error.reply.detail})"
+            log.warning("check of %s: %s", check.words, reason)
+            self._carry_out(self.sessions.on_verdict(check, None, reason, check.revision))
+
+        request_in_background(
+            self.bus,
+            PLANNER_PLAN,
+            request,
+            on_reply=on_reply,
+            on_error=on_error,
+            timeout_s=wall_deadline_s(self.check_budget_s) + PLANNER_QUEUE_S,
+            patience_s=PLANNER_PATIENCE_S,
+        )
+
     # -- outputs ---------------------------------------------------------------------------
+    def _carry_out(self, changes: Changes) -> None:
+        for view in changes.views:
+            self._push(view)
+        for check in changes.checks:
+            self._check(check)
+
     def _push(self, view: MenuView) -> None:
         self.bus.publish(GOALS_MENU, view, view.session_id)
+
+    def _took(self, change: TakenChange) -> None:
+        """Say where this input was taken: after the sim time and revision seen so far."""
+        taken = TakenInput(
+            stamp_ns=self.table.stamp_ns,
+            service=self.bus.service or SERVICE,
+            input=change,
+            revision=self.table.revision,
+        )
+        self.bus.publish(TAKEN_INPUTS, taken, self.bus.service or SERVICE)

@@ -195,6 +195,10 @@ class SessionTable:
         del self._sessions[session_id]
         return msgspec.structs.replace(view, closed=True)
 
+    def menu_of(self, session_id: str) -> GoalMenu:
+        """The session's menu (to read; changes go through the table)."""
+        return self._session(session_id).menu
+
     def _session(self, session_id: str) -> Session:
         session = self._sessions.get(session_id)
         if session is None:

@@ -82,7 +82,7 @@ OWNERS: dict[str, Access] = {
     GOALS_SESSION.path: Access(owners=("goals",), callers=(CLI_USER,)),
     GOALS_MENU.path: Access(owners=("goals",)),
     GOALS_SESSION_OWNER.path: Access(owners=(CLI_USER,)),  # a session's client holds it
-    PLANNER_PLAN.path: Access(owners=("planner",), callers=("executor", CLI_USER)),
+    PLANNER_PLAN.path: Access(owners=("planner",), callers=("executor", "goals", CLI_USER)),
     EXECUTOR_GOAL.path: Access(owners=("executor",), callers=(CLI_USER, "goals")),
     EXECUTOR_EVENTS.path: Access(owners=("executor",)),
     SUPERVISOR_STATUS.path: Access(owners=(SUPERVISOR,), callers=(CLI_USER,)),

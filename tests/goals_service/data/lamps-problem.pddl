@@ -1,0 +1,5 @@
+(define (problem two-batteries)
+  (:domain lamps)
+  (:objects red green blue - lamp b1 b2 - battery)
+  (:init (charged b1) (charged b2))
+  (:goal (lit red)))
