@@ -10,7 +10,9 @@ Rules
       another entry: the service refuses a label it no longer offers.
     - A refused choice prints why, with the closest labels, and asks again.
     - A complete goal is returned; with `offer` the user is first asked whether to take it
-      (`y` yes, `b` back to change it, `q` quit).
+      (`y` yes, `b` back to change it, `q` quit). With `settle`, a view the goals service
+      is still checking with the planner is first replaced by the one with its verdict
+      (a goal proved impossible comes back one step, its entry marked).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Protocol, TextIO
 
-from schemas.goals import CONTROL_KEYS, EntryKind, MenuView
+from schemas.goals import CONTROL_KEYS, EntryKind, MenuView, VerdictStatus
 from services.cli.names import did_you_mean
 from services.cli.render import menu_text
 
@@ -73,6 +75,11 @@ def terminal_reader() -> ReadLine:
     return read
 
 
+def checking(view: MenuView) -> bool:
+    """Whether the planner is still checking the view's goal."""
+    return view.verdict is not None and view.verdict.status is VerdictStatus.CHECKING
+
+
 def sent_entry(view: MenuView, text: str) -> str:
     """What to send for `text` typed at `view`: for a numbered line, the control's reserved
     key (`:other`) or the label if it is unique on the menu; else `text` as typed."""
@@ -112,16 +119,22 @@ def dialogue(
     *,
     offer: str = "",
     latest: Callable[[MenuView], MenuView] | None = None,
+    settle: Callable[[MenuView], MenuView] | None = None,
 ) -> MenuView | None:
     """Run the menu until its goal is complete (returned) or the user quits (None).
     `offer` is the question asked of a complete goal ("" returns it at once); `latest`
-    maps the shown view to a newer one pushed meanwhile (a world change)."""
+    maps the shown view to a newer one pushed meanwhile (a world change); `settle` a view
+    being checked to the one with the planner's verdict."""
     show = True
     while True:
         if latest is not None:
             newer = latest(view)
             show = show or newer is not view
             view = newer
+        if settle is not None and checking(view):
+            if show:
+                print(menu_text(view), file=out, flush=True)
+            view, show = settle(view), True
         if show:
             print(menu_text(view), file=out, flush=True)
         show = True

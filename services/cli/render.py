@@ -28,11 +28,13 @@ from schemas.goals import (
     ActionGoal,
     ArgumentChoice,
     Goal,
+    GoalVerdict,
     MenuEntry,
     MenuView,
     PddlGoal,
+    VerdictStatus,
 )
-from schemas.plans import PlanReply, PlanStep
+from schemas.plans import PlanOutcome, PlanReply, PlanStep
 from schemas.world import Fact, WorldDelta
 
 
@@ -159,10 +161,31 @@ def menu_text(view: MenuView) -> str:
     lines += [f"  no longer possible: {d}" for d in view.dropped]
     if view.complete and view.goal is not None:
         lines.append(f"  goal: {goal_text(view.goal)}")
+    if view.verdict is not None:
+        lines.append(f"  {verdict_text(view.verdict)}")
     lines.append("")
     for index, entry in enumerate(view.entries):
         kind = entry_kind(entry)
         count = f"  ({len(entry.objects)})" if kind in _COUNTED else ""
         detail = f"   {entry.formula}" if kind in _DETAILED and entry.formula else ""
-        lines.append(f"  {entry_key(index, entry, view):>3}  {entry.label}{count}{detail}")
+        mark = "   [impossible]" if entry.impossible else ""
+        lines.append(f"  {entry_key(index, entry, view):>3}  {entry.label}{count}{detail}{mark}")
     return "\n".join(lines)
+
+
+def verdict_text(verdict: GoalVerdict) -> str:
+    """The planner's check of a complete goal, in one line."""
+    match verdict.status:
+        case VerdictStatus.CHECKING:
+            return "the planner is checking this goal ..."
+        case VerdictStatus.ACHIEVABLE if verdict.outcome == PlanOutcome.GOAL_HOLDS.value:
+            return "checked: the goal holds already"
+        case VerdictStatus.ACHIEVABLE:
+            return "checked: the planner found a plan"
+        case VerdictStatus.UNDECIDED:
+            return f"not decided: {verdict.reason} (it may be impossible)"
+        case _:
+            return (
+                f"impossible: {verdict.goal} ({verdict.reason}); back one step, "
+                "the entries marked [impossible] lead to it"
+            )

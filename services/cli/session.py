@@ -10,13 +10,15 @@ the same way (services.cli.render, services.cli.menu_prompt).
     refplan session --choose drop --choose 2 --json  # scripted, one menu per JSON line
     refplan session --choose drop --choose 2 --submit --id g1   # ... then execute it
 
-Interactive, a complete goal is offered for submission (y/b/q); once submitted, its
-execution is followed to the end as `refplan goal` does. The session is closed when the
+Interactive, a complete goal is offered for submission (y/b/q) once the planner has
+checked it (the goals service asks it): a goal proved impossible is shown so, one step
+back, and one the planner could not decide within its search budget is offered saying
+that. Once submitted, its execution is followed to the end as `refplan goal` does. The session is closed when the
 command ends, and also if it dies: the command holds the session's owner token, and the
 goals service closes the session when the token disappears.
 
 Exit status: 0 done (or quit without a goal), 1 the goal failed or no system, 2 a choice
-not on the menu or a goal that is not complete for --submit.
+not on the menu, or a goal that is not complete (or proved impossible) for --submit.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import argparse
 import contextlib
 import queue
 import sys
+import time
 import uuid
 from typing import TextIO
 
@@ -49,19 +52,23 @@ from services.cli.goal import follow, follow_to_end
 from services.cli.menu_prompt import (
     ChoiceRefused,
     ReadLine,
+    checking,
     dialogue,
     line_reader,
     refusal_text,
     sent_entry,
     terminal_reader,
 )
-from services.cli.render import menu_text
+from services.cli.render import menu_text, verdict_text
 from services.runtime.bus import Bus, RequestError
 
 NAME = "session"
 HELP = "formulate a goal on the running goals service (follows the world); --submit runs it"
 GOALS = "goals"
 OFFER = "submit this goal to the robot?"
+# How long a verdict is waited for beyond --timeout: the planner's check of a goal may
+# wait behind a plan it is making (the service's own bound on a check is longer still).
+VERDICT_WAIT_S = 120.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -119,7 +126,15 @@ class RemoteSession:
                     terminal_reader() if sys.stdin.isatty() else line_reader(sys.stdin, self.out)
                 )
                 offer = "" if args.submit else OFFER
-                chosen = dialogue(view, self, reader, self.out, offer=offer, latest=self.latest)
+                chosen = dialogue(
+                    view,
+                    self,
+                    reader,
+                    self.out,
+                    offer=offer,
+                    latest=self.latest,
+                    settle=self.settle,
+                )
                 if chosen is None:
                     print("no goal submitted", file=sys.stderr)
                     return EXIT_OK
@@ -127,6 +142,8 @@ class RemoteSession:
             if args.choose and not args.submit:
                 return EXIT_OK  # scripted, to see the menus; interactive ends here with a yes
             if not view.complete or view.goal is None:
+                if view.verdict is not None:  # stepped back from a goal proved impossible
+                    raise CommandError(f"not submitted: {verdict_text(view.verdict)}", EXIT_USAGE)
                 raise CommandError(f"the goal is not complete yet: {view.title}", EXIT_USAGE)
             goal_id = args.id or f"cli-{uuid.uuid4().hex[:8]}"
             events: queue.Queue[object] = queue.Queue()
@@ -150,6 +167,9 @@ class RemoteSession:
                 view = self.choose_at(view, choice)
             except ChoiceRefused as error:
                 raise CommandError(refusal_text(error, view, choice).strip(), EXIT_USAGE) from None
+            self.show(view, as_json)
+        if checking(view):
+            view = self.settle(view)
             self.show(view, as_json)
         return view
 
@@ -177,6 +197,27 @@ class RemoteSession:
                 return newest
             if view.revision > newest.revision and not view.closed:
                 newest = view
+
+    def settle(self, shown: MenuView) -> MenuView:
+        """The session's view once the planner has judged the goal `shown` is checking;
+        CommandError if no verdict comes in time. A pushed view that is not being checked
+        wakes it up, and the service is asked for the session as it is then (an open of an
+        open session returns it): pushes and replies may come in either order."""
+        wait_s = self.timeout_s + VERDICT_WAIT_S
+        deadline = time.monotonic() + wait_s
+        view = self.ask(MenuOpen(session_id=self.session_id))
+        while checking(view):
+            try:
+                pushed = self.pushed.get(timeout=max(0.0, deadline - time.monotonic()))
+            except queue.Empty:
+                raise CommandError(
+                    f"the {GOALS} service gave no verdict on {shown.title} within {wait_s:g} s"
+                ) from None
+            if pushed.closed:
+                raise CommandError(f"the {GOALS} service closed session {self.session_id}")
+            if not checking(pushed):
+                view = self.ask(MenuOpen(session_id=self.session_id))
+        return view
 
     # --- requests ----------------------------------------------------------------------
     def ask(self, message: MenuRequest) -> MenuView:

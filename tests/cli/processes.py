@@ -19,17 +19,19 @@ FAST_SKILLS = ["--duration", "*=2", "--step-period-s", "0.02"]
 
 
 class Services:
-    def __init__(self, router: ZenohBus, logs: Path) -> None:
+    def __init__(self, router: ZenohBus, logs: Path, world: list[str] | None = None) -> None:
         self.router = router
+        self.world = WORLD if world is None else world
         self.logs = logs
         self.env = {**os.environ, ROUTER_ENV: router.endpoint}  # type: ignore[attr-defined]
         self.processes: dict[str, subprocess.Popen[bytes]] = {}
 
     def start(self, name: str, *extra: str) -> subprocess.Popen[bytes]:
-        """`python -m services.<name>` on the household fetch-cup world; waits until ready."""
+        """`python -m services.<name>` on the world (default: the household fetch-cup);
+        waits until ready."""
         log = (self.logs / f"{name}.log").open("wb")
         process = subprocess.Popen(
-            [sys.executable, "-m", f"services.{name}", *WORLD, *extra],
+            [sys.executable, "-m", f"services.{name}", *self.world, *extra],
             env=self.env,
             cwd=REPO,
             stdout=log,
