@@ -47,7 +47,7 @@ from services.cli.session import RemoteSession
 from services.goals.errors import VocabularyError
 from services.goals.vocabulary import Vocabulary
 from services.runtime.bus import Bus, Declaration, RequestError
-from services.ui.model import LiveModel
+from services.ui.model import LiveModel, submittable
 from services.ui.words import WorldWords
 
 WATCHED = ("goals", "executor")
@@ -211,6 +211,9 @@ class LiveSession:
                 return ""
             if not view.complete:
                 self.model.notice("warning", f"the goal is not complete yet: {view.title}")
+                return ""
+            if not submittable(view):
+                self.model.notice("warning", f"the planner is still checking: {view.title}")
                 return ""
             self.model.submitted(goal_id, view.title)
             try:

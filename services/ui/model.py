@@ -10,8 +10,11 @@ Rules
     - The menu: the reply to this interface's own request always replaces it; a pushed
       view of the same session only when it is newer (a higher kb revision: the world
       changed and the goals service rebased the session), as pushes and replies can
-      arrive in either order. `menu_seq` counts the menus shown, so a choice made on an
-      older one can be told apart (a double click, another browser first).
+      arrive in either order; and a pushed view carrying the planner's verdict on the goal
+      shown while it is being checked (same revision: the verdict came later). `menu_seq`
+      counts the menus shown, so a choice made on an older one can be told apart (a double
+      click, another browser first). A goal may be submitted once it is complete and no
+      longer being checked (`submittable`).
     - The goal: the events of the goal shown update it; the first event of another goal
       shows that one instead (the executor runs one goal at a time). A plan's steps start
       `pending`, become `running`, then `done` or `failed`; a replan marks the plan
@@ -40,10 +43,10 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
-from schemas.goals import MenuView
+from schemas.goals import MenuView, VerdictStatus
 from schemas.perception import ObjectObservations
 from schemas.world import WorldDelta
-from services.cli.render import entry_kind, goal_text, step_number
+from services.cli.render import entry_kind, goal_text, step_number, verdict_text
 from services.ui.words import WorldWords
 
 CHANGES_KEPT = 50
@@ -136,11 +139,15 @@ class LiveModel:
             shown = self.menu
             if shown is None or view.session_id != shown.session_id:
                 return
-            if view.revision <= shown.revision:
+            if view.revision < shown.revision:
+                return
+            if view.revision == shown.revision and not settles(view, shown):
                 return
             self._show(view)
             if view.dropped:
                 self._notice("warning", "no longer possible: " + "; ".join(view.dropped))
+            if view.verdict is not None and view.verdict.status is VerdictStatus.IMPOSSIBLE:
+                self._notice("warning", verdict_text(view.verdict))
         self._changed("menu")
 
     def _show(self, view: MenuView) -> None:
@@ -268,7 +275,28 @@ class LiveModel:
             }
 
 
+def checking(view: MenuView) -> bool:
+    """Whether the planner is still checking the view's goal."""
+    return view.verdict is not None and view.verdict.status is VerdictStatus.CHECKING
+
+
+def settles(pushed: MenuView, shown: MenuView) -> bool:
+    """Whether `pushed` is the planner's verdict on the goal `shown` is being checked."""
+    verdict = pushed.verdict
+    return (
+        checking(shown)
+        and verdict is not None
+        and verdict.status is not VerdictStatus.CHECKING
+        and verdict.goal == shown.title
+    )
+
+
+def submittable(view: MenuView) -> bool:
+    return view.complete and view.goal is not None and not checking(view)
+
+
 def menu_data(view: MenuView, seq: int) -> dict[str, Any]:
+    verdict = view.verdict
     return {
         "seq": seq,
         "session": view.session_id,
@@ -278,12 +306,17 @@ def menu_data(view: MenuView, seq: int) -> dict[str, Any]:
         "goal": goal_text(view.goal) if view.goal is not None else "",
         "dropped": list(view.dropped),
         "closed": view.closed,
+        "submittable": submittable(view),
+        "verdict": None
+        if verdict is None
+        else {"status": verdict.status.value, "text": verdict_text(verdict)},
         "entries": [
             {
                 "key": e.key or e.label,
                 "label": e.label,
                 "kind": entry_kind(e),
                 "count": len(e.objects),
+                "impossible": e.impossible,
             }
             for e in view.entries
         ],

@@ -8,6 +8,9 @@ Keys
       number starts with it.
     - `b` back, `o` other, `a` any (when the menu has them), `s` submits a complete goal
       (Enter on a complete goal does too), `c` cancels the running goal, `q` quits.
+    - The planner's verdict on a complete goal reads beside it: while it checks, the
+      submit line is disabled; an entry leading to a goal it proved impossible is marked
+      and disabled.
 Fits an 80x24 terminal: the menu takes the left half, plan and changes the right.
 """
 
@@ -26,10 +29,10 @@ from textual.containers import Horizontal, Vertical
 from textual.widgets import Footer, OptionList, Static
 from textual.widgets.option_list import Option
 
-from schemas.goals import CONTROL_KEYS, EntryKind, MenuView
-from services.cli.render import entry_kind
+from schemas.goals import CONTROL_KEYS, EntryKind, MenuView, VerdictStatus
+from services.cli.render import entry_kind, verdict_text
 from services.ui.live import LiveSession
-from services.ui.model import GoalRun, LiveModel
+from services.ui.model import GoalRun, LiveModel, submittable
 
 SUBMIT = ":submit"  # the list's own line for a complete goal (not a menu entry)
 STATUS_MARK = {"pending": " ", "running": ">", "done": "+", "failed": "x"}
@@ -161,8 +164,14 @@ class GoalApp(App[None]):
     def _goal_line(view: MenuView | None) -> Text:
         if view is None:
             return Text("no menu (is the goals service running?)")
+        verdict = view.verdict
+        if verdict is not None and not submittable(view):
+            style = "yellow" if verdict.status is VerdictStatus.CHECKING else "red"
+            return Text.assemble(view.title, (f" - {verdict_text(verdict)}", style))
         if view.complete:
-            return Text.assemble(view.title, (" - complete: Enter or s submits", "green"))
+            said = f" ({verdict_text(verdict)})" if verdict is not None else ""
+            style = "yellow" if verdict and verdict.status is VerdictStatus.UNDECIDED else "green"
+            return Text.assemble(view.title, (f" - complete{said}: Enter or s submits", style))
         return Text(view.title)
 
     def _fill_menu(self, view: MenuView | None) -> None:
@@ -172,10 +181,18 @@ class GoalApp(App[None]):
             return
         options = []
         if view.complete:
-            options.append(Option(Text("submit this goal to the robot", "bold green"), SUBMIT))
+            options.append(
+                Option(
+                    Text("submit this goal to the robot", "bold green"),
+                    SUBMIT,
+                    disabled=not submittable(view),
+                )
+            )
         for index, entry in enumerate(view.entries):
             line = entry_line(index, entry.label, entry_kind(entry), len(entry.objects))
-            options.append(Option(line, entry.key or entry.label))
+            if entry.impossible:
+                line = Text.assemble(line, ("  impossible", "red"))
+            options.append(Option(line, entry.key or entry.label, disabled=bool(entry.impossible)))
         menu.add_options(options)
         menu.highlighted = 0 if options else None
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import msgspec
 import pytest
 
 from schemas.execution import (
@@ -17,7 +18,7 @@ from schemas.execution import (
     StepStarted,
     StepSucceeded,
 )
-from schemas.goals import MenuView
+from schemas.goals import GoalVerdict, MenuEntry, MenuView, PddlGoal, VerdictStatus
 from schemas.plans import PlanStep
 from schemas.world import DeltaCause, Fact, WorldDelta
 from services.goals.vocabulary import Vocabulary
@@ -127,6 +128,41 @@ def test_a_pushed_menu_replaces_the_shown_one_only_when_newer() -> None:
     assert [n.text for n in model.notices] == ["no longer possible: action drop"]
     model.pushed(MenuView(session_id="other", revision=9, title="x", entries=()))
     assert model.menu.session_id == "s"
+
+
+def test_the_planner_s_verdict_settles_the_goal_shown_while_it_is_checked() -> None:
+    model = LiveModel(words())
+    title = "drop: the robot; the cup; the cup"
+    goal = PddlGoal(pddl="(position cup1 cup1)")
+    checking = GoalVerdict(status=VerdictStatus.CHECKING, goal=title, revision=3)
+    shown = MenuView(
+        session_id="s", revision=3, title=title, entries=(), complete=True, goal=goal,
+        verdict=checking,
+    )  # fmt: skip
+    model.replied(shown)
+    assert model.snapshot()["menu"]["submittable"] is False
+    model.pushed(shown)  # the push of the same view changes nothing
+    assert model.menu_seq == 1
+    # The verdict on another goal (a late one) does not replace it.
+    other = GoalVerdict(status=VerdictStatus.ACHIEVABLE, goal="grasp: the cup", revision=3)
+    model.pushed(msgspec.structs.replace(shown, title="grasp: the cup", verdict=other))
+    assert model.menu is not None and model.menu.title == title
+    reason = "Fast Downward: the search proved the goal unreachable"
+    impossible = GoalVerdict(
+        status=VerdictStatus.IMPOSSIBLE, goal=title, revision=3, outcome="unsolvable",
+        reason=reason,
+    )  # fmt: skip
+    marked = MenuEntry(label="the cup", formula="cup(x)", objects=("cup1",), impossible=reason)
+    back = MenuView(
+        session_id="s", revision=3, title="drop: the robot; the cup; a furniture",
+        entries=(marked,), verdict=impossible,
+    )  # fmt: skip
+    model.pushed(back)
+    menu = model.snapshot()["menu"]
+    assert menu["title"] == back.title and menu["submittable"] is False
+    assert menu["verdict"]["status"] == "impossible" and reason in menu["verdict"]["text"]
+    assert menu["entries"][0]["impossible"] == reason
+    assert any("impossible: " + title in n.text for n in model.notices)
 
 
 def test_a_goal_s_plans_and_steps_follow_its_events() -> None:

@@ -16,7 +16,7 @@ from rich.console import Console
 
 from schemas.world import KB_UPDATE, Fact, StateUpdate
 from services.ui.live import LiveSession, world_words
-from services.ui.model import LiveModel
+from services.ui.model import LiveModel, submittable
 from services.ui.tui import GoalApp
 from tests.support.up import Up
 
@@ -83,6 +83,9 @@ def test_keys_formulate_the_fetch_goal_and_the_run_is_followed_to_reached(
             await pilot.press(str(place))  # a number takes the entry at once (< 10 entries)
             await until(pilot, lambda: model.menu.complete, "a complete goal")
             assert "put the cup on the dining table" in screen_text(app)
+            # Submittable once the planner has checked it (the submit line is disabled
+            # until then).
+            await until(pilot, lambda: submittable(model.menu), "the planner's verdict")
             await pilot.press("enter")  # the highlighted line: submit
             await until(pilot, lambda: model.run is not None and model.run.finished, "the end", 40)
             await until(pilot, lambda: model.revision == 7, "the kb's last change")

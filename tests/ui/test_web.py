@@ -117,6 +117,9 @@ def test_fetch_goal_by_clicking_in_two_browsers_followed_to_reached(
         a.keyboard.press(str(place))
         expect(a.locator("#goal")).to_have_text(complete)
 
+        # Submittable once the planner has checked the goal (its verdict is a new menu).
+        expect(a.locator("#submit")).to_be_enabled()
+        expect(a.locator("#verdict")).to_have_text("checked: the planner found a plan")
         submitted_menu = shown_menu(a)
         a.locator("#submit").dblclick()  # a double click submits once
         expect(a.locator("#goal")).to_have_text("what should the robot do?")

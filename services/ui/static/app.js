@@ -45,25 +45,32 @@ function drawMenu(menu) {
   box.dataset.seq = String(menu.seq);
   $("goal").textContent = menu.title;
   $("goal").classList.toggle("complete", menu.complete);
+  // The planner's check of the goal: submittable only once it has answered.
+  const verdict = menu.verdict;
+  $("verdict").textContent = verdict ? verdict.text : "";
+  $("verdict").className = verdict ? `verdict ${verdict.status}` : "verdict";
   // The button keeps its place (disabled, not hidden), so the second click of a double
   // click never lands on an entry of the fresh menu that replaces a submitted goal.
-  $("submit").disabled = !menu.complete || submitting;
+  $("submit").disabled = !menu.submittable || submitting;
   menu.entries.forEach((entry, index) => {
     const key = KEY_OF_KIND[entry.kind] || String(index);
     const counted = ["refine", "other", "any"].includes(entry.kind);
     const button = el(
       "button",
-      { class: `entry ${entry.kind}`, "data-index": String(index), "data-key": entry.key,
-        type: "button", title: `${entry.label} (key ${key})` },
+      { class: `entry ${entry.kind}${entry.impossible ? " impossible" : ""}`,
+        "data-index": String(index), "data-key": entry.key, type: "button",
+        title: entry.impossible ? `impossible: ${entry.impossible}` : `${entry.label} (key ${key})` },
       el("kbd", {}, key),
       el("span", { class: "words" }, entry.label),
       counted ? el("span", { class: "count" }, `${entry.count}`) : "",
+      entry.impossible ? el("span", { class: "impossible-mark" }, "impossible") : "",
     );
+    button.disabled = Boolean(entry.impossible);
     button.addEventListener("click", (event) => { if (!repeated(event)) choose(entry.key); });
     box.append(button);
   });
   const again = focused !== undefined && box.querySelector(`[data-index="${focused}"]`);
-  if (menu.complete) $("submit").focus();
+  if (menu.submittable) $("submit").focus();
   else (again || box.querySelector("button"))?.focus();
 }
 
@@ -196,7 +203,7 @@ async function submit() {
     await post("submit", {});
   } finally {
     submitting = false;
-    $("submit").disabled = !(state && state.menu && state.menu.complete);
+    $("submit").disabled = !(state && state.menu && state.menu.submittable);
   }
 }
 function cancel() { post("cancel", {}); }
