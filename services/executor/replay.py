@@ -36,6 +36,7 @@ PRODUCES: tuple[Topic[Any, Any], ...] = (
     SIM_SKILL_CANCEL,
     KB_QUERY,
 )
+REPORTS: tuple[Topic[Any, Any], ...] = (PLANNER_PLAN,)  # each plan reply on inputs/executor
 NEEDS = ("domain", "problem")
 AFTER = ("kb", "planner")
 

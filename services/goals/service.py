@@ -27,7 +27,8 @@ Rules
       MenuSubmit while the planner checks, or of no complete goal, is CONFLICT / INVALID;
       a choice of an entry marked impossible is INVALID, with the planner's reason.
     - What no other recorded message places is said on `inputs/goals` as it is taken
-      (`schemas.taken`): each planner answer and each change of an owner token, so
+      (`schemas.taken`): each planner and executor answer and each change of an owner
+      token, so
       decision replay gives a replayed goals service the same inputs at the same places.
 """
 
@@ -218,14 +219,14 @@ class GoalsService:
     def _submit(self, view: MenuView, goal_id: str) -> MenuView:
         """The session's checked goal to the executor; its refusal comes back as is."""
         assert view.goal is not None  # `submittable` said so
+        submit = SubmitGoal(stamp_ns=view.stamp_ns, goal_id=goal_id, goal=view.goal)
+        taken = ReplyTaken(key=self.bus.key(EXECUTOR_GOAL), request=msgspec.to_builtins(submit))
         try:
-            self.bus.request(
-                EXECUTOR_GOAL,
-                SubmitGoal(stamp_ns=view.stamp_ns, goal_id=goal_id, goal=view.goal),
-                timeout_s=10.0,
-            )
+            self.bus.request(EXECUTOR_GOAL, submit, timeout_s=10.0)
         except RequestError as error:
+            self._took(msgspec.structs.replace(taken, ok=False))
             raise ServiceError(error.code, f"executor: {error.reply.detail}") from None
+        self._took(taken)
         log.info("session %s submitted as goal %s", view.session_id, goal_id)
         return view
 

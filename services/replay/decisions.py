@@ -39,6 +39,7 @@ from services.replay.registry import (
     discover,
     fed_topics,
     gated_topics,
+    reported_topics,
 )
 from services.replay.run import read_run
 from services.replay.traffic import Input, Mark, Plan, Traffic, plan_of, sort_traffic
@@ -107,6 +108,7 @@ def replay_decisions(
         outputs,
         gated,
         restartable,
+        reported_topics(registrations),
     )
     return _replay(registrations, inputs, traffic, namespace, gated)
 

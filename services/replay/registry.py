@@ -7,11 +7,18 @@ A service takes part in replay by having a module `services/<package>/replay.py`
     PRODUCES: tuple[Topic, ...]    # what it puts out: topics it publishes, queryables it asks
     NEEDS: tuple[str, ...]         # the run inputs it is built from (domain, problem, ...)
     AFTER: tuple[str, ...]         # services to build before it (if they are replayed)
+    REPORTS: tuple[Topic, ...]     # optional: queryables it asks whose every reply it says
+                                   # it took (`schemas.taken.ReplyTaken` on inputs/<service>)
     def build(bus: Bus, files: Mapping[str, str]) -> None
                                    # start it on `bus` (a MemoryBus) from the run's files
     def rebuild(bus: Bus, files: Mapping[str, str], resumed: object) -> None
                                    # optional: start it as a process that restarted in the
                                    # run, taking up `resumed` (its `Started` record)
+
+A recorded exchange on a queryable that a rebuilt service serves is an input of that service
+only if no rebuilt service asks the queryable; otherwise its rebuilt asker asks it again. When
+every rebuilt asker REPORTS the queryable, an exchange that none of them says it took was
+asked by a client outside the replay (the command line), and is fed as an input too.
 
 A `replay.py` that declares no `SERVICE` (the command line's `replay` subcommand) is not a
 registration. Replay feeds each rebuilt service the recorded messages of what it consumes unless another
@@ -56,6 +63,7 @@ class Registration:
     build: Build
     module: str
     rebuild: Rebuild | None = None
+    reports: tuple[Topic[Any, Any], ...] = ()
 
 
 def discover() -> tuple[Registration, ...]:
@@ -100,6 +108,7 @@ def registration_of(module: ModuleType) -> Registration:
         build=build,  # type: ignore[arg-type]
         module=module.__name__,
         rebuild=_optional_callable(module, "rebuild"),
+        reports=topics("REPORTS") if hasattr(module, "REPORTS") else (),
     )
 
 
@@ -155,6 +164,21 @@ def answered_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[
         for t in r.produces
         if t.kind is Kind.QUERYABLE and t.path not in served
     }
+
+
+def reported_topics(registrations: tuple[Registration, ...]) -> frozenset[str]:
+    """Gated queryables (by path) whose every rebuilt asker reports the replies it took:
+    their exchanges that no asker took came from clients outside the replay."""
+    gated = gated_topics(registrations)
+    return frozenset(
+        path
+        for path in gated
+        if all(
+            path in {t.path for t in r.reports}
+            for r in registrations
+            if path in {t.path for t in r.produces}
+        )
+    )
 
 
 def gated_topics(registrations: tuple[Registration, ...]) -> dict[str, Topic[Any, Any]]:

@@ -106,13 +106,16 @@ def sort_traffic(
     outputs: frozenset[str],
     gated: dict[str, Topic[Any, Any]] | None = None,
     restartable: frozenset[str] = frozenset(),
+    reported: frozenset[str] = frozenset(),
 ) -> Traffic:
     """Sort `messages` (in replay order) into inputs of the `fed` topics, replies of the
     `answered` queryables (with what their server published while answering) and recorded
     plans. Topics are keyed by path; `outputs` are those the rebuilt services publish;
     exchanges of `gated` ones (asked and served by rebuilt services) become `release`
     markers, placed where the asker took the reply if it said so; `restartable` services
-    (rebuilt, with `rebuild`) are restarted where their recorded processes restarted."""
+    (rebuilt, with `rebuild`) are restarted where their recorded processes restarted;
+    exchanges of `reported` gated ones that no rebuilt asker took are fed (a client outside
+    the replay asked them)."""
     traffic = Traffic(answers=RecordedAnswers({p: t.type for p, t in answered.items()}))
     gated = gated or {}
     taken = _taken_records(messages, restartable)
@@ -124,7 +127,9 @@ def sort_traffic(
             traffic.unread["key outside the catalogue"] += 1
             continue
         if topic.path == RPC_EXCHANGE.path:
-            _exchange(traffic, message, fed, answered, gated, since_boundary, taken.replies)
+            _exchange(
+                traffic, message, fed, answered, gated, since_boundary, taken.replies, reported
+            )
             since_boundary = 0
         elif topic.path == TAKEN_INPUTS.path:
             _taken(traffic, message, gated, taken)
@@ -155,6 +160,7 @@ def _exchange(
     gated: dict[str, Topic[Any, Any]],
     published_before: int,
     taken_replies: collections.Counter[str],
+    reported: frozenset[str] = frozenset(),
 ) -> None:
     try:
         exchange = decode(message.data, Exchange)
@@ -165,7 +171,16 @@ def _exchange(
     split = split_key(exchange.key)
     if topic is None or split is None:
         traffic.unread["exchange on a key outside the catalogue"] += 1
-    elif topic.path in fed:
+        return
+    identity = ""
+    if topic.path in gated:
+        identity = request_identity(
+            topic.path, exchange.request, exchange.request_bytes, topic.type
+        )
+        if taken_replies[identity] > 0:  # its asker says where it took the reply
+            taken_replies[identity] -= 1
+            return
+    if topic.path in fed or topic.path in reported:
         payload = (
             exchange.request_bytes
             if exchange.request is None
@@ -185,12 +200,6 @@ def _exchange(
             )
         )
     elif topic.path in gated:
-        identity = request_identity(
-            topic.path, exchange.request, exchange.request_bytes, topic.type
-        )
-        if taken_replies[identity] > 0:  # its asker says where it took the reply
-            taken_replies[identity] -= 1
-            return
         traffic.inputs.append(Input(topic, exchange.key, b"", release=identity, mark=Mark.RELEASE))
         traffic.released.append(identity)
     elif topic.path in answered:

@@ -34,7 +34,7 @@ def test_the_recorded_disturbed_run_replays_to_the_same_plans_from_the_recording
     first, second = result.replayed
     assert first.steps[1] == ("grasp", ("omnirob", "cup1", "shelf-left"))
     assert second.steps[1] == ("grasp", ("omnirob", "cup1", "shelf-right"))
-    assert result.services == ("kb", "planner", "executor")
+    assert result.services == ("kb", "planner", "executor", "goals")
     assert result.fed == FIXTURE_FED
 
 

@@ -16,7 +16,13 @@ from schemas.catalogue import topic_for_key
 from services.replay.decisions import replay_decisions
 from services.replay.errors import ReplayError
 from services.replay.inputs import run_files
-from services.replay.registry import answered_topics, discover, fed_topics, registration_of
+from services.replay.registry import (
+    answered_topics,
+    discover,
+    fed_topics,
+    registration_of,
+    reported_topics,
+)
 from services.replay.run import read_run
 from services.runtime.memory_bus import MemoryBus, MemoryNetwork
 
@@ -58,9 +64,9 @@ def plugged(tmp_path: Path) -> Iterator[str]:
 
 def test_the_decision_services_register_themselves_in_build_order() -> None:
     registrations = discover()
-    assert [r.service for r in registrations] == ["kb", "planner", "executor"]
+    assert [r.service for r in registrations] == ["kb", "planner", "executor", "goals"]
     assert sorted(fed_topics(registrations)) == [
-        "executor/goal",
+        "goals/session",
         "kb/update",
         "perception/objects",
         "sim/clock",
@@ -69,13 +75,17 @@ def test_the_decision_services_register_themselves_in_build_order() -> None:
     assert sorted(answered_topics(registrations)) == ["sim/skill", "sim/skill/cancel"]
     # The kb's queries come from the rebuilt planner and executor: not fed twice.
     assert "kb/query" not in fed_topics(registrations)
+    # Goals and plans are asked again by the rebuilt goals service and executor, which say
+    # each reply they took: a recorded exchange none of them took came from the command
+    # line, and is fed.
+    assert reported_topics(registrations) == {"executor/goal", "planner/plan"}
 
 
 def test_a_plugged_in_simulation_is_fed_instead_of_answered_from_the_recording(
     plugged: str,
 ) -> None:
     registrations = discover()
-    assert [r.service for r in registrations] == ["kb", "planner", "executor", "sim"]
+    assert [r.service for r in registrations] == ["kb", "planner", "executor", "goals", "sim"]
     fed = fed_topics(registrations)
     # What the simulation now produces again is no longer fed from the recording, and its
     # queryables are served by it, not by recorded replies.

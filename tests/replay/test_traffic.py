@@ -16,7 +16,13 @@ from schemas.log import LOG, LogLevel, LogRecord
 from schemas.rpc import RPC_EXCHANGE, Exchange
 from schemas.skills import SIM_SKILL_CANCEL, SIM_SKILL_EVENTS, SkillCancel, SkillEvent, SkillStatus
 from services.recorder.recovery import RecordedChannel, RecordedMessage
-from services.replay.registry import answered_topics, discover, fed_topics
+from services.replay.registry import (
+    answered_topics,
+    discover,
+    fed_topics,
+    gated_topics,
+    reported_topics,
+)
 from services.replay.traffic import sort_traffic
 from services.runtime.codec import encode
 
@@ -59,7 +65,12 @@ def test_a_skill_end_published_while_cancelling_follows_the_cancel() -> None:
     registrations = discover()
     outputs = frozenset(t.path for r in registrations for t in r.produces)
     traffic = sort_traffic(
-        messages, fed_topics(registrations), answered_topics(registrations), outputs
+        messages,
+        fed_topics(registrations),
+        answered_topics(registrations),
+        outputs,
+        gated_topics(registrations),
+        reported=reported_topics(registrations),
     )
     assert [(i.topic.path, i.request) for i in traffic.inputs] == [("executor/goal", True)]
     published: list[tuple[str, bytes]] = []
@@ -86,6 +97,11 @@ def test_an_event_after_an_output_of_a_rebuilt_service_stays_an_input() -> None:
     registrations = discover()
     outputs = frozenset(t.path for r in registrations for t in r.produces)
     traffic = sort_traffic(
-        messages, fed_topics(registrations), answered_topics(registrations), outputs
+        messages,
+        fed_topics(registrations),
+        answered_topics(registrations),
+        outputs,
+        gated_topics(registrations),
+        reported=reported_topics(registrations),
     )
     assert [i.topic.path for i in traffic.inputs] == ["sim/skill/events"]
