@@ -118,7 +118,7 @@ def test_fetch_goal_by_clicking_in_two_browsers_followed_to_reached(
         expect(a.locator("#goal")).to_have_text(complete)
 
         # Submittable once the planner has checked the goal (its verdict is a new menu).
-        expect(a.locator("#submit")).to_be_enabled()
+        expect(a.locator("#submit")).to_be_enabled(timeout=60_000)
         expect(a.locator("#verdict")).to_have_text("checked: the planner found a plan")
         submitted_menu = shown_menu(a)
         a.locator("#submit").dblclick()  # a double click submits once
@@ -208,7 +208,9 @@ def test_user_study_goal_formulated_by_clicking_reaches_the_executor_exactly(
             page = open_page(browser, url)
             for number, (clicks, intended) in enumerate(STUDY[scenario], 1):
                 click_entries(page, clicks)
-                expect(page.locator("#submit")).to_be_enabled()
+                # Enabled once the planner has checked the goal: that takes as long as
+                # planning it (8 s for some of these problems on a busy 2-core machine).
+                expect(page.locator("#submit")).to_be_enabled(timeout=60_000)
                 goal_id = submit(page)
                 page.screenshot(path=str(artifacts / f"web-{scenario}-{number}.png"))
                 if number < len(STUDY[scenario]):  # the next goal starts where this one ends
