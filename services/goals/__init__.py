@@ -32,6 +32,12 @@ Sessions (``services.goals.menu``)
     - ``menu.rebase(state) -> RebaseReport``: ``outcomes`` of ``ChoiceKept``,
       ``ChoiceNarrowed``, ``ChoiceImpossible``, ``ActionImpossible``; ``.impossible``.
 
+Verification before submission (``services.goals.verified``, ``services.goals.verification``)
+    ``VerifiedSessions(SessionTable(...))``: the service's sessions; a goal that becomes
+    complete is a ``Check`` to send the planner, its answer ``on_verdict(check, outcome,
+    reason, revision)``; views carry ``verdict`` (``GoalVerdict``) and entries marked
+    ``impossible``. Verdicts and marks hold per world (the facts of a kb revision).
+
 Step counts (``services.goals.optimal``; a step is one selection: action, entry, other,
 any or back)
     ``greedy_steps(menu, target) -> StepCount`` and ``optimal_steps(menu, target)``:
