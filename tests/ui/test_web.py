@@ -209,7 +209,7 @@ def test_user_study_goal_formulated_by_clicking_reaches_the_executor_exactly(
             for number, (clicks, intended) in enumerate(STUDY[scenario], 1):
                 click_entries(page, clicks)
                 # Enabled once the planner has checked the goal: that takes as long as
-                # planning it (8 s for some of these problems on a busy 2-core machine).
+                # planning it, several seconds for some of these problems.
                 expect(page.locator("#submit")).to_be_enabled(timeout=60_000)
                 goal_id = submit(page)
                 page.screenshot(path=str(artifacts / f"web-{scenario}-{number}.png"))
