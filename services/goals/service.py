@@ -27,8 +27,8 @@ Rules
       MenuSubmit while the planner checks, or of no complete goal, is CONFLICT / INVALID;
       a choice of an entry marked impossible is INVALID, with the planner's reason.
     - What no other recorded message places is said on `inputs/goals` as it is taken
-      (`schemas.taken`): each planner and executor answer and each change of an owner
-      token, so
+      (`schemas.taken`): its start, each planner and executor answer and each change of
+      an owner token, so
       decision replay gives a replayed goals service the same inputs at the same places.
 """
 
@@ -54,7 +54,14 @@ from schemas.goals import (
     MenuView,
 )
 from schemas.plans import PLANNER_PLAN, PlanReply, PlanRequest
-from schemas.taken import TAKEN_INPUTS, ReplyTaken, TakenChange, TakenInput, TokenSeen
+from schemas.taken import (
+    TAKEN_INPUTS,
+    ReplyTaken,
+    Started,
+    TakenChange,
+    TakenInput,
+    TokenSeen,
+)
 from schemas.world import KB_QUERY, KB_STATE, StateQuery, WorldState
 from services.goals.sessions import (
     BadChoice,
@@ -94,9 +101,17 @@ CHECK_GOAL_ID = "menu-check"
 
 class GoalsService:
     def __init__(
-        self, bus: Bus, table: SessionTable, *, check_budget_s: float = DEFAULT_CHECK_BUDGET_S
+        self,
+        bus: Bus,
+        table: SessionTable,
+        *,
+        check_budget_s: float = DEFAULT_CHECK_BUDGET_S,
+        hand_over: bool = True,
     ) -> None:
+        """`hand_over`: submitted goals go to the executor (False only in decision replay,
+        where the executor takes them from the recording, where it took them)."""
         self.bus = bus
+        self.hand_over = hand_over
         self.table = table
         self.sessions = VerifiedSessions(table)
         self.check_budget_s = check_budget_s
@@ -117,7 +132,9 @@ class GoalsService:
         self.bus.serve(GOALS_SESSION, self.on_request)
 
     def catch_up(self, timeout_s: float = 2.0) -> bool:
-        """Ask the kb for its state (from outside the dispatcher); False if it is not up."""
+        """Ask the kb for its state (from outside the dispatcher); False if it is not up.
+        Then this process starts taking inputs: said on `inputs/goals` (`Started`), so
+        replay re-creates a restarted goals service where it restarted."""
         try:
             world = self.bus.request(KB_QUERY, StateQuery(), timeout_s=timeout_s)
         except RequestError as error:
@@ -125,6 +142,7 @@ class GoalsService:
                 "kb did not answer (%s): starting from the problem's initial state",
                 error.reply.detail,
             )
+            self.bus.dispatcher.submit(lambda: self._took(Started()))
             return False
         self.bus.dispatcher.submit(lambda: self._first_state(world))
         return True
@@ -133,6 +151,7 @@ class GoalsService:
     def _first_state(self, world: WorldState) -> None:
         if self.states_seen == 0:
             self.on_state(world, "")
+        self._took(Started())
 
     def on_state(self, world: WorldState, _key: str) -> None:
         problem = self.refusal(world)
@@ -222,6 +241,9 @@ class GoalsService:
     def _submit(self, view: MenuView, goal_id: str) -> MenuView:
         """The session's checked goal to the executor; its refusal comes back as is."""
         assert view.goal is not None  # `submittable` said so
+        if not self.hand_over:
+            log.info("session %s: goal %s let through (replay)", view.session_id, goal_id)
+            return view
         submit = SubmitGoal(stamp_ns=view.stamp_ns, goal_id=goal_id, goal=view.goal)
         taken = ReplyTaken(key=self.bus.key(EXECUTOR_GOAL), request=msgspec.to_builtins(submit))
         try:

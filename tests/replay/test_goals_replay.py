@@ -58,9 +58,9 @@ def test_a_run_with_a_goal_proved_impossible_replays_to_the_same_decisions(
     assert [p.goal_id for p in result.replayed] == ["g1"]
     assert result.replayed[0].steps[-1] == ("photograph", ("red", "green", "green"))
     # Every menu request of the three sessions, refusals included, was fed and answered
-    # as recorded; the submission reached the rebuilt executor from the goals service.
+    # as recorded; the executor took the submitted goal where it took it in the run.
     assert result.fed["goals/session"] >= 3 * 5
-    assert "executor/goal" not in result.fed
+    assert result.fed["executor/goal"] == 1
 
     # With a third battery the three lamps can be lit: replayed in that world, the goals
     # service lets the second session take the entry the recorded one refused.

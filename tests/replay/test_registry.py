@@ -66,6 +66,7 @@ def test_the_decision_services_register_themselves_in_build_order() -> None:
     registrations = discover()
     assert [r.service for r in registrations] == ["kb", "planner", "executor", "goals"]
     assert sorted(fed_topics(registrations)) == [
+        "executor/goal",
         "goals/session",
         "kb/update",
         "perception/objects",
@@ -75,10 +76,10 @@ def test_the_decision_services_register_themselves_in_build_order() -> None:
     assert sorted(answered_topics(registrations)) == ["sim/skill", "sim/skill/cancel"]
     # The kb's queries come from the rebuilt planner and executor: not fed twice.
     assert "kb/query" not in fed_topics(registrations)
-    # Goals and plans are asked again by the rebuilt goals service and executor, which say
-    # each reply they took: a recorded exchange none of them took came from the command
-    # line, and is fed.
-    assert reported_topics(registrations) == {"executor/goal", "planner/plan"}
+    # Plans are asked again by the rebuilt goals service and executor, which say each
+    # reply they took: a recorded exchange none of them took came from the command line,
+    # and is fed.
+    assert reported_topics(registrations) == {"planner/plan"}
 
 
 def test_a_plugged_in_simulation_is_fed_instead_of_answered_from_the_recording(
