@@ -88,10 +88,11 @@ log = logging.getLogger("refplan.goals")
 SERVICE = "goals"
 # Owners whose token went before their open arrived; a few suffice (ids are not reused).
 _GONE_OWNERS_KEPT = 256
-# CPU seconds of search for a complete goal's check: the planner's default plan limit
-# (`services.planner.planning.DEFAULT_TIME_LIMIT_S`), so that the check of a goal that is
-# then submitted is the executor's plan too (the planner caches it by its limit).
-DEFAULT_CHECK_BUDGET_S = 30.0
+# CPU seconds of search for a complete goal's check. Not the planner's default plan limit
+# on purpose: the planner caches by limit, and a check that had made the executor's plan
+# would answer it at once, before the robot's clock moved on, which decision replay cannot
+# place (the executor's goal is recorded only after it answered).
+DEFAULT_CHECK_BUDGET_S = 10.0
 # A check may wait behind a plan the planner is making (one at a time): its reply is
 # awaited for that long beyond the check's own wall deadline.
 PLANNER_QUEUE_S = 60.0
