@@ -4,15 +4,26 @@
 ;
 ;   place     a cup's pose on the table, a tray slot, or where the hand is at the start
 ;   (blocks ?b ?c)   ?b stands in the corridor the hand sweeps to grasp ?c
+;   (blockers ?c ?n) ?n of the cups blocking ?c are still on the table; a blocker carried
+;                    away is crossed off by `unblock` (cost 0, (count-pred n(k) n(k-1))),
+;                    and `pick` wants the count n0.
+;                    Counting instead of quantifying over blockers keeps the domain plain
+;                    STRIPS: no axioms, so every search (LM-cut included) accepts it.
+;   (home ?c ?p)     where the hand is when it holds ?c: the cup's pose on the table, or
+;                    the hand's start for the cup held at the start
+;   (rest ?p)        where the hand is when it is empty: a slot, or the hand's start
+;                    (home and rest are static: they only keep the translator from
+;                    grounding a pick or place from every place, which it cannot rule out)
 ;   (slot-open ?s)   the next slot to fill: slots fill farthest first (next-slot chains
 ;                    them), so a place never blocks a slot still to fill
 ;   costs     millimetres: the hand's path in the table frame plus the lift at each grasp
 ;             and place (arm-cost), the base's travel between stations (base-cost)
 
 (define (domain tableclear)
-  (:requirements :strips :typing :negative-preconditions :universal-preconditions :action-costs)
+  (:requirements :strips :typing :action-costs)
 
-  (:types cup place station)
+  (:types cup place station count)
+  (:constants n0 - count)
 
   (:predicates
     (cup-at ?c - cup ?p - place)
@@ -24,8 +35,12 @@
     (base-at ?s - station)
     (reaches ?s - station ?p - place)
     (blocks ?b - cup ?c - cup)
+    (blockers ?c - cup ?n - count)
+    (count-pred ?n - count ?m - count)
     (slot-open ?p - place)
-    (next-slot ?p - place ?q - place))
+    (next-slot ?p - place ?q - place)
+    (home ?c - cup ?p - place)
+    (rest ?p - place))
 
   (:functions
     (total-cost) - number
@@ -38,11 +53,15 @@
     :effect (and (not (base-at ?from)) (base-at ?to)
                  (increase (total-cost) (base-cost ?from ?to))))
 
+  (:action unblock
+    :parameters (?b - cup ?c - cup ?n - count ?m - count)
+    :precondition (and (blocks ?b ?c) (on-tray ?b) (blockers ?c ?n) (count-pred ?n ?m))
+    :effect (and (not (blocks ?b ?c)) (not (blockers ?c ?n)) (blockers ?c ?m)))
+
   (:action pick
     :parameters (?c - cup ?p - place ?from - place ?s - station)
     :precondition (and (hand-empty) (on-table ?c) (cup-at ?c ?p) (ee-at ?from)
-                       (base-at ?s) (reaches ?s ?p)
-                       (forall (?b - cup) (imply (blocks ?b ?c) (not (on-table ?b)))))
+                       (base-at ?s) (reaches ?s ?p) (blockers ?c n0) (home ?c ?p) (rest ?from))
     :effect (and (not (hand-empty)) (holding ?c) (not (on-table ?c)) (not (cup-at ?c ?p))
                  (not (ee-at ?from)) (ee-at ?p)
                  (increase (total-cost) (arm-cost ?from ?p))))
@@ -50,7 +69,7 @@
   (:action place
     :parameters (?c - cup ?slot - place ?next - place ?from - place ?s - station)
     :precondition (and (holding ?c) (slot-open ?slot) (next-slot ?slot ?next) (ee-at ?from)
-                       (base-at ?s) (reaches ?s ?slot))
+                       (base-at ?s) (reaches ?s ?slot) (home ?c ?from))
     :effect (and (not (holding ?c)) (hand-empty) (on-tray ?c) (cup-at ?c ?slot)
                  (not (slot-open ?slot)) (slot-open ?next)
                  (not (ee-at ?from)) (ee-at ?slot)

@@ -8,8 +8,9 @@ a cup still on the table moved, removed, or put on the tray by someone else, a c
 added, the tray moved (with the cups on it), the first grasp closing on nothing.
 
 Strategies: hpn (hierarchical planning in the now, pick order --pick-order breaking ties
-of equal cost), fd_execute (Fast Downward plans the whole task, A* with h^max, then the
-plan runs blind), fd_replan (the same, planning again from the world after a failed step
+of equal cost), fd_execute (Fast Downward plans the whole task with --fd-search, by
+default lama-first, satisficing; astar-lmcut is cost-optimal but solves only small
+tables within the cap; then the plan runs blind), fd_replan (the same, planning again from the world after a failed step
 or an unfinished plan), greedy (the seed's sweep: the best graspable cup by
 --pick-order, re-chosen from the world after every cup), random (a graspable cup at
 random, seeded).
@@ -31,7 +32,7 @@ from services.bench.errors import BenchError
 from services.tableclear.generator import generate_scene
 from services.tableclear.optimum import DEFAULT_MAX_CUPS, optimal_cost
 from services.tableclear.order import PickOrder
-from services.tableclear.problem import WholePlanner
+from services.tableclear.problem import DEFAULT_FD_SEARCH, WholePlanner
 from services.tableclear.scene import Scene, seed_scene
 from services.tableclear.simulation import Perturbation
 from services.tableclear.strategies import RunResult, Strategy
@@ -55,10 +56,14 @@ def run(
     fd_time_cap_s: float = DEFAULT_FD_TIME_CAP_S,
     dp_max_cups: int = DEFAULT_MAX_CUPS,
     strategies: tuple[Strategy, ...] = tuple(Strategy),
+    fd_search: str = DEFAULT_FD_SEARCH,
     progress: Callable[[str], None] = lambda line: None,
 ) -> dict[str, object]:
     rows: list[dict[str, object]] = []
-    planner = WholePlanner(fd_time_cap_s)
+    try:
+        planner = WholePlanner(fd_time_cap_s, fd_search)
+    except ValueError as error:
+        raise BenchError(f"--fd-search: {error}") from None
     try:
         for size in sizes:
             if size < 1:
@@ -81,13 +86,16 @@ def run(
                     p: run_strategy(strategy, world, p, order, planner, first_plan, seed)
                     for p in Perturbation
                 }
-                rows.append(_row(size, strategy, results, optimum))
+                row = _row(size, strategy, results, optimum)
+                if strategy in (Strategy.FD_EXECUTE, Strategy.FD_REPLAN):
+                    row["fd_search"] = fd_search
+                rows.append(row)
     finally:
         planner.stop()
     return {
         "pick_order": order.value,
         "seed": seed,
-        "fd_search": "astar(hmax())",
+        "fd_search": fd_search,
         "fd_time_cap_s": fd_time_cap_s,
         "optimum": f"dynamic programming over subsets, computed up to {dp_max_cups} cups",
         "rows": rows,

@@ -29,6 +29,7 @@ from services.supervisor.launch import REPO_ROOT
 from services.tableclear.config import DEFAULT_CONFIG, load_config
 from services.tableclear.optimum import DEFAULT_MAX_CUPS
 from services.tableclear.order import PickOrder
+from services.tableclear.problem import DEFAULT_FD_SEARCH, FD_SEARCHES
 from services.tableclear.strategies import Strategy
 
 Number = TypeVar("Number", int, float)
@@ -338,6 +339,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="CPU seconds of each Fast Downward plan (default: %(default)s)",
     )
     hpn.add_argument(
+        "--fd-search",
+        choices=list(FD_SEARCHES),
+        default=DEFAULT_FD_SEARCH,
+        help="Fast Downward's search for fd_execute and fd_replan (default: %(default)s, "
+        "satisficing; astar-lmcut is cost-optimal)",
+    )
+    hpn.add_argument(
         "--dp-max-cups",
         type=_positive(int),
         default=DEFAULT_MAX_CUPS,
@@ -439,7 +447,14 @@ def _run_hpn(args: argparse.Namespace) -> object:
     order = PickOrder(args.pick_order) if args.pick_order else config.pick_order
     strategies = tuple(Strategy(name) for name in args.strategies)
     return hpn_bench.run(
-        args.cups, args.seed, order, args.fd_time_cap_s, args.dp_max_cups, strategies, _progress
+        args.cups,
+        args.seed,
+        order,
+        args.fd_time_cap_s,
+        args.dp_max_cups,
+        strategies,
+        args.fd_search,
+        _progress,
     )
 
 

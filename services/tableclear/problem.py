@@ -10,7 +10,7 @@ from pathlib import Path
 
 from services.pddl.compile import compile_task
 from services.pddl.errors import PddlError
-from services.pddl.fast_downward import DEFAULT_SEARCH, FastDownward, PlanOutcome
+from services.pddl.fast_downward import FastDownward, PlanOutcome
 from services.pddl.model import Domain
 from services.pddl.parser import load_domain, parse_problem
 from services.tableclear.simulation import MoveBase, Pick, Place, Primitive
@@ -19,6 +19,15 @@ from services.tableclear.world import Point, TableWorld, arm_cost, base_cost
 DOMAIN_FILE = Path(__file__).resolve().parents[2] / "domains" / "tableclear" / "domain.pddl"
 _END = "slot-end"  # the place after the last slot: nothing is ever placed there
 _HAND = "hand-start"
+
+# Fast Downward searches by name. lama-first (greedy, FF and landmarks, no optimality
+# guarantee) plans 20 cups in seconds; A* with LM-cut is cost-optimal but runs out of
+# its cap from about 10 cups (both need the domain to be free of axioms, which it is).
+FD_SEARCHES: dict[str, tuple[str, ...]] = {
+    "lama-first": ("--alias", "lama-first"),
+    "astar-lmcut": ("--search", "astar(lmcut())"),
+}
+DEFAULT_FD_SEARCH = "lama-first"
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,9 +70,18 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
     facts = [f"(base-at st{world.station})", f"(ee-at {_HAND})"]
     facts += [f"(on-tray {cup})" for cup in on_tray]
     facts.append(f"(holding {world.held})" if world.held else "(hand-empty)")
+    facts += [f"(home {world.held} {_HAND})"] if world.held else []
+    facts += [f"(rest {name})" for name in places if name.startswith("slot")] + [f"(rest {_HAND})"]
+    # Only cups on the table block (a held cup or one on the tray is out of the way);
+    # each cup counts its blockers down to n0 as they reach the tray.
+    most = 0
     for cup, place in cup_place.items():
-        facts += [f"(on-table {cup})", f"(cup-at {cup} {place})"]
-        facts += [f"(blocks {b} {cup})" for b in world.grasp_blockers(cup)]
+        blockers = [b for b in world.grasp_blockers(cup) if b in cup_place]
+        most = max(most, len(blockers))
+        facts += [f"(on-table {cup})", f"(cup-at {cup} {place})", f"(home {cup} {place})"]
+        facts += [f"(blocks {b} {cup})" for b in blockers]
+        facts.append(f"(blockers {cup} n{len(blockers)})")
+    facts += [f"(count-pred n{k} n{k - 1})" for k in range(1, most + 1)]
     chain = [f"slot{i}" for i in free] + [_END]
     if free:
         facts.append(f"(slot-open {chain[0]})")
@@ -89,6 +107,8 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
     objects = f"    {cups} - cup\n" if cups else ""
     objects += f"    {' '.join([*places, _END])} - place\n"
     objects += f"    {' '.join(f'st{s}' for s in stations)} - station\n"
+    if most:
+        objects += f"    {' '.join(f'n{k}' for k in range(1, most + 1))} - count\n"
     goal = " ".join(f"(on-tray {cup})" for cup in waiting)
     text = (
         "(define (problem tableclear-now) (:domain tableclear)\n"
@@ -103,11 +123,15 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
 class WholePlanner:
     """Plans the whole task with Fast Downward from a world (one domain parse)."""
 
-    def __init__(self, time_limit_s: float, search: tuple[str, ...] = DEFAULT_SEARCH) -> None:
+    def __init__(self, time_limit_s: float, search: str = DEFAULT_FD_SEARCH) -> None:
+        if search not in FD_SEARCHES:
+            known = ", ".join(FD_SEARCHES)
+            raise ValueError(f"unknown Fast Downward search {search!r} (known: {known})")
         self._domain: Domain = load_domain(DOMAIN_FILE)
         self._runner = FastDownward()
         self._time_limit_s = time_limit_s
-        self._search = search
+        self.search = search
+        self._search = FD_SEARCHES[search]
 
     def plan(self, world: TableWorld) -> WholePlan:
         started = time.perf_counter()

@@ -37,13 +37,34 @@ def test_a_table_of_no_cups_is_refused():
         hpn_bench.run([0], 0, PickOrder.MIN_EE_DISTANCE, strategies=(Strategy.HPN,))
 
 
+def test_an_unknown_search_is_refused():
+    with pytest.raises(hpn_bench.BenchError, match="unknown Fast Downward search 'gbfs'"):
+        hpn_bench.run([3], 0, PickOrder.MIN_EE_DISTANCE, fd_search="gbfs")
+
+
 @pytest.mark.integration
-def test_fast_downward_plans_the_seed_table_at_its_optimum_and_fails_blind_when_disturbed():
+def test_the_optimal_search_plans_the_seed_table_at_its_optimum():
+    rows = hpn_bench.run(
+        [3],
+        0,
+        PickOrder.MIN_EE_DISTANCE,
+        fd_time_cap_s=60,
+        strategies=(Strategy.FD_EXECUTE,),
+        fd_search="astar-lmcut",
+    )["rows"]
+    (blind,) = rows  # type: ignore[misc]
+    assert blind["fd_search"] == "astar-lmcut"
+    assert blind["success_undisturbed"] and abs(blind["gap_to_optimum"]) < 1e-3  # mm rounding
+
+
+@pytest.mark.integration
+def test_fast_downward_plans_ten_cups_and_fails_blind_when_disturbed():
     strategies = (Strategy.FD_EXECUTE, Strategy.FD_REPLAN)
     rows = hpn_bench.run(
-        [3], 0, PickOrder.MIN_EE_DISTANCE, fd_time_cap_s=60, strategies=strategies
+        [10], 0, PickOrder.MIN_EE_DISTANCE, fd_time_cap_s=60, strategies=strategies
     )["rows"]
     blind, replanning = rows  # type: ignore[misc]
-    assert blind["success_undisturbed"] and abs(blind["gap_to_optimum"]) < 1e-3  # mm rounding
+    assert blind["fd_search"] == "lama-first"
+    assert blind["success_undisturbed"] and blind["gap_to_optimum"] >= -1e-9
     assert not blind["success"]["cup_on_tray"] and not blind["success"]["grasp_fails"]
     assert replanning["success"]["grasp_fails"] and replanning["success"]["cup_on_tray"]
