@@ -10,6 +10,9 @@ replanned (at its level, for its goal) and the layers under it are dropped: the 
 above still hold, so only this one is redone. When the same subgoal at the same level
 is planned twice with no primitive executed in between, refining is looping and the
 whole tree is replanned from the top goal; when that happens twice, HPN is stuck.
+
+A deferred step (the rest of a layer's task, left unplanned) that becomes current has
+its layer planned again, at its level and for its goal, from the world as it is now.
 """
 
 from __future__ import annotations
@@ -111,6 +114,12 @@ class Hpn(Generic[W]):
             if operator.concrete_at(layer.level):
                 if operator.primitive:
                     return Execute(operator)
+                if operator.deferred:
+                    self._layers.pop()  # the steps before it are done: its pre-image holds
+                    stuck = self._plan(world, layer.level, layer.goal)
+                    if stuck is not None:
+                        return stuck
+                    continue
                 return Stuck(f"{operator} is concrete at level {layer.level} but not primitive")
             if layer.level >= self._finest:
                 return Stuck(f"{operator} still postpones preconditions at the finest level")
@@ -132,6 +141,7 @@ class Hpn(Generic[W]):
                             str(step.operator),
                             step.operator.concrete_at(layer.level),
                             _texts(step.before),
+                            step.operator.deferred,
                         )
                         for step in layer.steps
                     ),

@@ -4,6 +4,11 @@ A precondition at level k is *postponed* at every planning level below k: planni
 level j assumes it true when j < k, and it becomes part of the subgoal when the step is
 refined at a level >= k. An operator instance is *concrete* at level j when none of its
 preconditions is postponed there; a concrete primitive is executed at once.
+
+A *deferred* operator stands for the rest of its layer's task, left unplanned: when it
+becomes the current step, the layer is planned again from the world as it is then. It
+lets the top layer commit to the first part of a long conjunction only, so the time to
+the first action does not grow with the conjunction.
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ class Operator(msgspec.Struct, frozen=True):
     preconditions: tuple[Precondition, ...]
     cost: float
     primitive: bool = True
+    deferred: bool = False
 
     def __str__(self) -> str:
         return f"{self.name}({', '.join(self.args)})"
@@ -72,9 +78,10 @@ class Theory(Protocol[World]):
     def holds(self, world: World, fluent: Fluent) -> bool: ...
 
     def achievers(
-        self, world: World, fluent: Fluent, goal: frozenset[Fluent]
+        self, world: World, fluent: Fluent, goal: frozenset[Fluent], level: int
     ) -> Iterable[Operator]:
-        """Operators that make ``fluent`` true (or regress it to a weaker fluent)."""
+        """Operators that make ``fluent`` true (or regress it to a weaker fluent), when
+        planning at ``level`` (a theory may offer deferred operators at the top only)."""
         ...
 
     def rank(self, world: World, operator: Operator) -> float:

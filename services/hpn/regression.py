@@ -90,7 +90,8 @@ class Regression(Generic[W]):
         operators: dict[Operator, None] = {}
         for fluent in sorted(goal):
             if not self._theory.holds(self._world, fluent):
-                operators.update(dict.fromkeys(self._theory.achievers(self._world, fluent, goal)))
+                achievers = self._theory.achievers(self._world, fluent, goal, self._level)
+                operators.update(dict.fromkeys(achievers))
         found = []
         for operator in sorted(operators, key=lambda o: self._theory.rank(self._world, o)):
             before = self.regress(goal, operator)

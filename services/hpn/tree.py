@@ -14,6 +14,7 @@ class TreeStep(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     operator: str
     concrete: bool  # no precondition postponed at this layer's level
     before: tuple[str, ...]  # the pre-image: what must hold for the rest of the layer
+    deferred: bool = False  # the rest of the layer's task, planned when reached
 
 
 class TreeLayer(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -35,6 +36,6 @@ class PlanTree(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
             lines.append(f"{indent}level {layer.level}: {' & '.join(layer.goal)}")
             for index, step in enumerate(layer.steps):
                 mark = ">" if index == layer.current else " "
-                kind = "" if step.concrete else " (abstract)"
+                kind = " (deferred)" if step.deferred else "" if step.concrete else " (abstract)"
                 lines.append(f"{indent} {mark} {step.operator}{kind}")
         return "\n".join(lines)

@@ -14,6 +14,12 @@ abstract plan orders blockers first), the cup in the hand at 1, and the slot's r
 corridor at 2; ``Pick(c)`` needs the hand empty and its corridor clear at 1 and reach at
 2; ``MoveBase`` needs nothing.
 
+The top level commits to one cup: with two or more cups to put away and the hand to end
+empty, its only operator is ``Later(rest)``, deferred (planned again when reached), for
+every cup but the first: the cup in the hand, or else the best graspable cup by the pick
+order. The top plan is then ``Place(first), Later(rest)`` whatever the number of cups,
+and the cups after the first are ordered in the world as it is once the first is away.
+
 Lower bound (admissible): the sum, over the cups the goal wants on the tray and not
 there, of their Place cost (each needs a Place of its own, and costs are those of the
 now), plus a grasp's lift when the goal wants a cup in the hand that is not.
@@ -24,7 +30,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from services.hpn.operators import Effect, Fluent, Operator, Precondition
-from services.tableclear.order import PickOrder, score
+from services.tableclear.order import PickOrder, ranked, score
 from services.tableclear.scene import Rect
 from services.tableclear.world import Point, TableWorld, arm_cost, base_cost
 
@@ -66,10 +72,12 @@ class TableTheory:
         self._world: TableWorld | None = None
         self._in_corridor: dict[str, tuple[str, ...] | None] = {}
         self._next_slot: int | None = None
+        self._deferring: dict[frozenset[Fluent], Operator | None] = {}
 
     def _remember(self, world: TableWorld) -> None:
         if world is not self._world:
             self._world, self._in_corridor, self._next_slot = world, {}, world.next_slot()
+            self._deferring = {}
 
     def next_slot(self, world: TableWorld) -> int | None:
         self._remember(world)
@@ -153,9 +161,45 @@ class TableTheory:
             "MoveBase", (f"station{station}",), (), base_cost(world.scene, world.station, station)
         )
 
+    def later(self, world: TableWorld, cups: Iterable[str], slot: int) -> Operator:
+        """Every cup of ``cups`` put away, the hand empty at the end: planned when reached.
+        Its cost is the sum of their Place costs now, the bound ``lower_bound`` counts."""
+        chosen = tuple(sorted(cups))
+        cost = sum(self.place(world, cup, slot).cost for cup in chosen)
+        return Operator("Later", chosen, (), cost, primitive=False, deferred=True)
+
+    def deferring(self, world: TableWorld, goal: frozenset[Fluent]) -> Operator | None:
+        """``Later`` for all but the first cup of ``goal`` (see the module's docstring), or
+        None when the goal has fewer than two cups to put away or no first cup to take."""
+        self._remember(world)
+        if goal in self._deferring:
+            return self._deferring[goal]
+        found: Operator | None = None
+        slot = self._next_slot
+        wanted = sorted(f.args[0] for f in goal if f.name == "In" and not world.on_tray(f.args[0]))
+        if slot is not None and len(wanted) >= 2 and holding(None) in goal:
+            if world.held is not None:
+                first = [world.held] if world.held in wanted else []
+            else:
+                ready = [
+                    cup
+                    for cup in wanted
+                    if cup in world.cups and self.holds(world, clear(f"grasp:{cup}", [cup]))
+                ]
+                first = ranked(world, ready, self.order)[:1]
+            if first:
+                found = self.later(world, [cup for cup in wanted if cup != first[0]], slot)
+        self._deferring[goal] = found
+        return found
+
     def achievers(
-        self, world: TableWorld, fluent: Fluent, goal: frozenset[Fluent]
+        self, world: TableWorld, fluent: Fluent, goal: frozenset[Fluent], level: int
     ) -> Iterable[Operator]:
+        if level == 0 and (fluent.name == "In" or fluent == holding(None)):
+            later = self.deferring(world, goal)
+            if later is not None:
+                yield later
+                return
         slot = self.next_slot(world)
         match fluent.name:
             case "In":
@@ -184,6 +228,12 @@ class TableTheory:
         return -score(world, cup, self.order) if cup in world.cups else 0.0
 
     def regress(self, world: TableWorld, fluent: Fluent, operator: Operator) -> Effect | Fluent:
+        if operator.name == "Later":
+            if fluent.name == "In":
+                return Effect.ACHIEVES if fluent.args[0] in operator.args else Effect.UNCHANGED
+            if fluent.name == "Holding" and fluent.value == NONE:
+                return Effect.ACHIEVES
+            return Effect.CLOBBERS  # it moves cups and the base in ways not planned yet
         moved = operator.args[0] if operator.name in ("Place", "Pick") else None
         match fluent.name:
             case "In":

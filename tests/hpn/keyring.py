@@ -38,7 +38,7 @@ class Rooms:
         return fluent in world
 
     def achievers(
-        self, world: World, fluent: Fluent, goal: frozenset[Fluent]
+        self, world: World, fluent: Fluent, goal: frozenset[Fluent], level: int
     ) -> Iterable[Operator]:
         if fluent.name == "At":
             for a, b in self.edges:

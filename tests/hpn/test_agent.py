@@ -21,7 +21,10 @@ def test_the_first_primitive_runs_once_concrete_with_the_tree_three_levels_deep(
     assert isinstance(decision, Execute)
     tree = hpn.tree()
     assert [layer.level for layer in tree.layers] == [0, 1, 2]
-    assert len(tree.layers[0].steps) == 3 and not any(s.concrete for s in tree.layers[0].steps)
+    # The top layer commits to the first cup and defers the other two.
+    place, later = tree.layers[0].steps
+    assert place.operator.startswith("Place(") and not place.concrete
+    assert later.operator.startswith("Later(") and later.deferred and later.concrete
     assert tree.layers[2].steps[tree.layers[2].current].concrete
     assert "level 2" in tree.text()
 
@@ -54,8 +57,17 @@ def test_a_cup_someone_else_put_on_the_tray_is_skipped_without_replanning():
     assert isinstance(decision, Execute)
     assert hpn.stats.replans == {}
     assert hpn.tree().layers[0].current == 0  # still on the first cup; the second is done
-    # ...and after the first cup, the monitor goes straight to the third.
-    assert later not in [s.operator for s in hpn.tree().layers[0].steps[2:]]
+    # ...and the rest, planned once the first cup is away, never takes the second again.
+    sim = TableSim(moved)
+    executed = [decision.operator]
+    while isinstance(decision, Execute):
+        assert sim.execute(hpn_primitive(sim.world, decision.operator)).ok
+        hpn.executed(decision.operator)
+        decision = hpn.decide(sim.world)
+        executed += [decision.operator] if isinstance(decision, Execute) else []
+    assert isinstance(decision, Done) and sim.world.cleared()
+    assert all(later not in operator.args for operator in executed)
+    assert hpn.stats.replans == {}
 
 
 def test_only_the_lowest_failing_layer_is_replanned():

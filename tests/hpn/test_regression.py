@@ -53,7 +53,10 @@ def test_pre_images_chain_from_the_world_now_to_the_goal():
     goal = clearing_goal(world)
     plan = Regression(theory, world, 0).plan(goal)
     assert isinstance(plan, Plan)
-    assert sorted(s.operator.args[0] for s in plan.steps) == ["cup1", "cup2", "cup3"]
+    # The first cup placed, the other two deferred: the top plan stays two steps long.
+    assert [s.operator.name for s in plan.steps] == ["Place", "Later"]
+    cups = [plan.steps[0].operator.args[0], *plan.steps[1].operator.args]
+    assert sorted(cups) == ["cup1", "cup2", "cup3"]
     assert all(theory.holds(world, f) for f in plan.steps[0].before)
     assert plan.steps[-1].after == goal
     for earlier, later in itertools.pairwise(plan.steps):

@@ -8,6 +8,7 @@ import msgspec
 import pytest
 
 from services.bench.hpn_bench import scene_of
+from services.hpn.agent import Execute, Hpn
 from services.runtime.config import ConfigError
 from services.tableclear.config import load_config
 from services.tableclear.generator import SPARE_SLOTS, generate_scene
@@ -17,6 +18,7 @@ from services.tableclear.problem import WholePlanner
 from services.tableclear.scene import CupPlacement, load_scene, seed_scene
 from services.tableclear.simulation import MoveBase, Perturbation, Pick, Place, TableSim
 from services.tableclear.strategies import Strategy, run
+from services.tableclear.theory import FINEST_LEVEL, TableTheory, clearing_goal
 from services.tableclear.world import TableWorld, arm_cost, base_cost
 
 
@@ -175,3 +177,16 @@ def test_hpn_clears_the_table_under_every_perturbation(order: PickOrder, cups: i
     for perturbation in Perturbation:
         result = run(Strategy.HPN, world, perturbation, order, planner)
         assert result.success, f"{perturbation.value}: {result.reason}"
+
+
+def test_the_first_decision_does_the_same_work_whatever_the_number_of_cups():
+    work = []
+    for cups in (3, 10, 20):
+        world = TableWorld.initial(scene_of(cups, 0))
+        hpn = Hpn(TableTheory(PickOrder.MIN_EE_DISTANCE), clearing_goal(world), FINEST_LEVEL)
+        assert isinstance(hpn.decide(world), Execute)
+        top = hpn.tree().layers[0].steps
+        assert [step.operator.split("(")[0] for step in top] == ["Place", "Later"]
+        assert top[1].operator.count("cup") == cups - 1  # all but the first, deferred
+        work.append((hpn.stats.expansions, hpn.stats.plans))
+    assert work[0] == work[1] == work[2]
