@@ -4,9 +4,13 @@
 ;
 ;   place     a cup's pose on the table, a tray slot, or where the hand is at the start
 ;   (blocks ?b ?c)   ?b stands in the corridor the hand sweeps to grasp ?c
-;   (blockers ?c ?n) ?n of the cups blocking ?c are still on the table; a blocker carried
-;                    away is crossed off by `unblock` (cost 0, (count-pred n(k) n(k-1))),
-;                    and `pick` wants the count n0.
+;   (blockers ?c ?n) ?n cups still stand in ?c's grasp corridor; a blocker lifted is
+;                    crossed off by `unblock` (cost 0, (count-pred n(k) n(k-1))), and
+;                    `pick` wants the count n0 (a cup on the tray in the corridor never
+;                    leaves: it is counted with no `blocks` fact to cross it off)
+;   (waits ?s ?c)    filling slot ?s waits for ?c to be lifted: ?c stands in the slot's
+;                    place corridor, or a cup in the slot would stand in ?c's grasp
+;                    corridor; (slot-waits ?s ?n) counts them down (`release`) to n0
 ;                    Counting instead of quantifying over blockers keeps the domain plain
 ;                    STRIPS: no axioms, so every search (LM-cut included) accepts it.
 ;   (home ?c ?p)     where the hand is when it holds ?c: the cup's pose on the table, or
@@ -29,6 +33,7 @@
     (cup-at ?c - cup ?p - place)
     (on-table ?c - cup)
     (on-tray ?c - cup)
+    (lifted ?c - cup)
     (holding ?c - cup)
     (hand-empty)
     (ee-at ?p - place)
@@ -37,6 +42,8 @@
     (blocks ?b - cup ?c - cup)
     (blockers ?c - cup ?n - count)
     (count-pred ?n - count ?m - count)
+    (waits ?s - place ?c - cup)
+    (slot-waits ?s - place ?n - count)
     (slot-open ?p - place)
     (next-slot ?p - place ?q - place)
     (home ?c - cup ?p - place)
@@ -55,21 +62,27 @@
 
   (:action unblock
     :parameters (?b - cup ?c - cup ?n - count ?m - count)
-    :precondition (and (blocks ?b ?c) (on-tray ?b) (blockers ?c ?n) (count-pred ?n ?m))
+    :precondition (and (blocks ?b ?c) (lifted ?b) (blockers ?c ?n) (count-pred ?n ?m))
     :effect (and (not (blocks ?b ?c)) (not (blockers ?c ?n)) (blockers ?c ?m)))
+
+  (:action release
+    :parameters (?s - place ?c - cup ?n - count ?m - count)
+    :precondition (and (waits ?s ?c) (lifted ?c) (slot-waits ?s ?n) (count-pred ?n ?m))
+    :effect (and (not (waits ?s ?c)) (not (slot-waits ?s ?n)) (slot-waits ?s ?m)))
 
   (:action pick
     :parameters (?c - cup ?p - place ?from - place ?s - station)
     :precondition (and (hand-empty) (on-table ?c) (cup-at ?c ?p) (ee-at ?from)
                        (base-at ?s) (reaches ?s ?p) (blockers ?c n0) (home ?c ?p) (rest ?from))
-    :effect (and (not (hand-empty)) (holding ?c) (not (on-table ?c)) (not (cup-at ?c ?p))
+    :effect (and (not (hand-empty)) (holding ?c) (lifted ?c) (not (on-table ?c)) (not (cup-at ?c ?p))
                  (not (ee-at ?from)) (ee-at ?p)
                  (increase (total-cost) (arm-cost ?from ?p))))
 
   (:action place
     :parameters (?c - cup ?slot - place ?next - place ?from - place ?s - station)
     :precondition (and (holding ?c) (slot-open ?slot) (next-slot ?slot ?next) (ee-at ?from)
-                       (base-at ?s) (reaches ?s ?slot) (home ?c ?from))
+                       (base-at ?s) (reaches ?s ?slot) (home ?c ?from)
+                       (slot-waits ?slot n0))
     :effect (and (not (holding ?c)) (hand-empty) (on-tray ?c) (cup-at ?c ?slot)
                  (not (slot-open ?slot)) (slot-open ?next)
                  (not (ee-at ?from)) (ee-at ?slot)

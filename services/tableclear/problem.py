@@ -72,16 +72,10 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
     facts.append(f"(holding {world.held})" if world.held else "(hand-empty)")
     facts += [f"(home {world.held} {_HAND})"] if world.held else []
     facts += [f"(rest {name})" for name in places if name.startswith("slot")] + [f"(rest {_HAND})"]
-    # Only cups on the table block (a held cup or one on the tray is out of the way);
-    # each cup counts its blockers down to n0 as they reach the tray.
-    most = 0
+    clearance, most = _clearance_facts(world, cup_place, {i: slots[i] for i in free})
+    facts += clearance
     for cup, place in cup_place.items():
-        blockers = [b for b in world.grasp_blockers(cup) if b in cup_place]
-        most = max(most, len(blockers))
         facts += [f"(on-table {cup})", f"(cup-at {cup} {place})", f"(home {cup} {place})"]
-        facts += [f"(blocks {b} {cup})" for b in blockers]
-        facts.append(f"(blockers {cup} n{len(blockers)})")
-    facts += [f"(count-pred n{k} n{k - 1})" for k in range(1, most + 1)]
     chain = [f"slot{i}" for i in free] + [_END]
     if free:
         facts.append(f"(slot-open {chain[0]})")
@@ -118,6 +112,42 @@ def problem_text(world: TableWorld) -> tuple[str, dict[str, Point]]:
         "  (:metric minimize (total-cost)))\n"
     )
     return text, places
+
+
+def _clearance_facts(
+    world: TableWorld, cup_place: dict[str, str], slots: dict[int, Point]
+) -> tuple[list[str], int]:
+    """What keeps a grasp or a place from being made, and the largest count involved.
+
+    A cup's grasp waits for the cups on the table in its corridor to be lifted; a slot
+    waits for the cups on the table in its place corridor to be lifted, and for those
+    whose grasp corridor a cup in the slot would stand in (usually none: the tray is
+    away from the table's cups, but not once it has been moved beside them). A cup on
+    the tray never leaves, so one in a corridor counts for ever."""
+    facts: list[str] = []
+    most = 0
+    on_tray = [cup for cup in world.cups if cup not in cup_place]
+    for cup in cup_place:
+        corridor = world.corridor(world.cups[cup])
+        blockers = [b for b in cup_place if b != cup and world.stands_in(corridor, world.cups[b])]
+        stuck = sum(world.stands_in(corridor, world.cups[t]) for t in on_tray)
+        facts += [f"(blocks {b} {cup})" for b in blockers]
+        facts.append(f"(blockers {cup} n{len(blockers) + stuck})")
+        most = max(most, len(blockers) + stuck)
+    for index, pose in slots.items():
+        corridor = world.corridor(pose)
+        waits = [
+            cup
+            for cup in cup_place
+            if world.stands_in(corridor, world.cups[cup])
+            or world.stands_in(world.corridor(world.cups[cup]), pose)
+        ]
+        stuck = sum(world.stands_in(corridor, world.cups[t]) for t in on_tray)
+        facts += [f"(waits slot{index} {cup})" for cup in waits]
+        facts.append(f"(slot-waits slot{index} n{len(waits) + stuck})")
+        most = max(most, len(waits) + stuck)
+    facts += [f"(count-pred n{k} n{k - 1})" for k in range(1, most + 1)]
+    return facts, most
 
 
 class WholePlanner:

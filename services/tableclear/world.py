@@ -60,16 +60,17 @@ class TableWorld:
         """Cups on the table standing in the corridor ``volume``: their disc overlaps it
         and their centre is nearer the robot than its end (a cup beside the target but
         farther away is not in the hand's way; this also keeps blocking acyclic)."""
-        radius = self.scene.cup_radius_m
         return tuple(
             sorted(
                 name
                 for name, pose in self.cups.items()
-                if name not in ignore
-                and pose[0] < volume.max_x
-                and volume.overlaps_disc(*pose, radius)
+                if name not in ignore and self.stands_in(volume, pose)
             )
         )
+
+    def stands_in(self, volume: Rect, pose: Point) -> bool:
+        """Whether a cup at ``pose`` would stand in the corridor ``volume``."""
+        return pose[0] < volume.max_x and volume.overlaps_disc(*pose, self.scene.cup_radius_m)
 
     def grasp_blockers(self, name: str) -> tuple[str, ...]:
         pose = self.cups.get(name)
