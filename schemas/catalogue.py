@@ -18,6 +18,7 @@ from schemas.health import HEALTH
 from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS, PERCEPTION_SCENE
 from schemas.plans import PLANNER_PLAN
+from schemas.plantree import PLANNER_TREE
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
 from schemas.scene3d import SIM_SCENE, SIM_TF
@@ -49,6 +50,7 @@ TOPICS: tuple[Topic[Any, Any], ...] = (
     GOALS_MENU,
     GOALS_SESSION_OWNER,
     PLANNER_PLAN,
+    PLANNER_TREE,
     EXECUTOR_GOAL,
     EXECUTOR_EVENTS,
     SUPERVISOR_STATUS,

@@ -35,6 +35,7 @@ from schemas.goals import (
     VerdictStatus,
 )
 from schemas.plans import PlanOutcome, PlanReply, PlanStep
+from schemas.plantree import PlanTree
 from schemas.world import Fact, WorldDelta
 
 
@@ -189,3 +190,18 @@ def verdict_text(verdict: GoalVerdict) -> str:
                 f"impossible: {verdict.goal} ({verdict.reason}); back one step, "
                 "the entries marked [impossible] lead to it"
             )
+
+
+def tree_text(tree: PlanTree) -> str:
+    """HPN's plan tree as an outline, one level deeper per layer, the current step of
+    each layer marked with '>'; steps are marked abstract (preconditions postponed) or
+    deferred (the rest of the layer, planned when reached)."""
+    lines: list[str] = []
+    for layer in tree.layers:
+        indent = "  " * layer.level
+        lines.append(f"{indent}level {layer.level}: {' & '.join(layer.goal) or '(nothing)'}")
+        for index, step in enumerate(layer.steps):
+            mark = ">" if index == layer.current else " "
+            kind = " (deferred)" if step.deferred else "" if step.concrete else " (abstract)"
+            lines.append(f"{indent} {mark} {step.operator}{kind}")
+    return "\n".join(lines) or "(empty plan tree)"

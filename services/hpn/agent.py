@@ -132,24 +132,24 @@ class Hpn(Generic[W]):
 
     def tree(self) -> PlanTree:
         return PlanTree(
-            tuple(
+            layers=tuple(
                 TreeLayer(
-                    layer.level,
-                    _texts(layer.goal),
-                    tuple(
+                    level=layer.level,
+                    goal=_texts(layer.goal),
+                    steps=tuple(
                         TreeStep(
-                            str(step.operator),
-                            step.operator.concrete_at(layer.level),
-                            _texts(step.before),
-                            step.operator.deferred,
+                            operator=str(step.operator),
+                            concrete=step.operator.concrete_at(layer.level),
+                            before=_texts(step.before),
+                            deferred=step.operator.deferred,
                         )
                         for step in layer.steps
                     ),
-                    layer.index,
+                    current=layer.index,
                 )
                 for layer in self._layers
             ),
-            self.stats.executed,
+            executed=self.stats.executed,
         )
 
     def _next_level(self, layer: _Layer, operator: Operator) -> int:

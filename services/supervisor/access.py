@@ -36,6 +36,7 @@ from schemas.health import HEALTH
 from schemas.log import LOG
 from schemas.perception import PERCEPTION_OBJECTS, PERCEPTION_SCENE
 from schemas.plans import PLANNER_PLAN
+from schemas.plantree import PLANNER_TREE
 from schemas.recorder import RECORDER_STATUS, RECORDER_STATUS_QUERY
 from schemas.rpc import RPC_EXCHANGE
 from schemas.scene3d import SIM_SCENE, SIM_TF
@@ -83,6 +84,7 @@ OWNERS: dict[str, Access] = {
     GOALS_MENU.path: Access(owners=("goals",)),
     GOALS_SESSION_OWNER.path: Access(owners=(CLI_USER,)),  # a session's client holds it
     PLANNER_PLAN.path: Access(owners=("planner",), callers=("executor", "goals", CLI_USER)),
+    PLANNER_TREE.path: Access(owners=("planner",)),
     EXECUTOR_GOAL.path: Access(owners=("executor",), callers=(CLI_USER, "goals")),
     EXECUTOR_EVENTS.path: Access(owners=("executor",)),
     SUPERVISOR_STATUS.path: Access(owners=(SUPERVISOR,), callers=(CLI_USER,)),

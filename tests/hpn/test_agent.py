@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+from services.cli.render import tree_text
 from services.hpn.agent import Done, Execute, Hpn, Stuck
 from services.tableclear.order import PickOrder
 from services.tableclear.scene import seed_scene
@@ -26,7 +27,7 @@ def test_the_first_primitive_runs_once_concrete_with_the_tree_three_levels_deep(
     assert place.operator.startswith("Place(") and not place.concrete
     assert later.operator.startswith("Later(") and later.deferred and later.concrete
     assert tree.layers[2].steps[tree.layers[2].current].concrete
-    assert "level 2" in tree.text()
+    assert "level 2" in tree_text(tree)
 
 
 def test_hpn_clears_the_seed_table_in_the_simulation():
