@@ -23,7 +23,11 @@ Rules:
   planner's reason when no plan exists; after `max_replans` replans it gives up.
 - Robot faults (the skill contract): a skill that has not ended (or whose effects have
   not shown) by its deadline in sim time (`SkillBudgets`, counted on `sim/clock`) is
-  cancelled and its step failed; a robot whose health token went away and came back
+  cancelled and its step failed. A step's deadline counts from the stamps of the messages
+  that let it start, never from the order they came in: after a step done, from the later
+  of its SUCCEEDED event and the kb revision showing its effects (the robot publishes its
+  end only once the kb took the effects, while its clock runs on, and the two reach the
+  executor in either order); after a plan or a robot back, from the latest sim time; a robot whose health token went away and came back
   fails the step that ran ("robot restarted during ..."); while the robot is away
   nothing is dispatched, and a robot that stays away ends the goal. So a goal never
   waits without a bound.
@@ -104,16 +108,14 @@ class Execution:
     skill_count: int = 0  # steps dispatched so far (by earlier executor processes too)
     budgets: SkillBudgets = field(default_factory=SkillBudgets)
     now_ns: int | None = None  # the latest sim time on `sim/clock`; None: none seen yet
-    # The robot's stamp of the delta or skill event being handled (None for other inputs):
-    # a step dispatched on it takes its deadline from it, not from the latest tick, so the
-    # deadline does not depend on whether that step's clock tick raced ahead of it.
-    input_ns: int | None = None
+    state_ns: int = 0  # the stamp of the kb revision in hand (0: none stamped)
     robot_up: bool = True  # its health token is there (assumed until seen to go away)
     phase: Phase = Phase.PLANNING
     plan: PlanReply | None = None
     index: int = 0  # the step being executed or next
     skill_id: str = ""  # the running skill, "" if none
     skill_succeeded: bool = False  # ... and is only waiting for its effects to show
+    succeeded_ns: int = 0  # ... the stamp of its SUCCEEDED event
     number: int = 0  # the goal-wide number of the step being executed
     deadline_ns: int | None = None  # ... by which it must be done (None: not yet known)
     replans: int = 0
@@ -150,12 +152,19 @@ class Execution:
         return self._finish(GoalFailed(outcome=outcome, reason=reason))
 
     def on_world(
-        self, state: State, revision: int, expected: bool, *, perceived: bool = False
+        self,
+        state: State,
+        revision: int,
+        expected: bool,
+        *,
+        perceived: bool = False,
+        stamp_ns: int = 0,
     ) -> list[Command]:
-        """A new kb revision; `expected`: every change was an effect of this execution's
-        running skill (the caller checks the delta's skill id); `perceived`: the change
-        is what a camera saw, news the robot does not have."""
+        """A new kb revision, stamped `stamp_ns`; `expected`: every change was an effect of
+        this execution's running skill (the caller checks the delta's skill id);
+        `perceived`: the change is what a camera saw, news the robot does not have."""
         self.state, self.revision = state, revision
+        self.state_ns = max(self.state_ns, stamp_ns)
         if self.phase is Phase.DONE:
             return []
         if self.goal.holds_in(state, self.problem):
@@ -185,7 +194,9 @@ class Execution:
     def on_delta(self, state: State, revision: int, delta: WorldDelta) -> list[Command]:
         """`on_world` for the kb's `delta` that led to `state` at `revision`."""
         perceived = delta.cause is DeltaCause.PERCEPTION
-        return self.on_world(state, revision, delta.expected, perceived=perceived)
+        return self.on_world(
+            state, revision, delta.expected, perceived=perceived, stamp_ns=delta.stamp_ns
+        )
 
     def on_skill_event(self, event: SkillEvent) -> list[Command]:
         if self.phase is Phase.DONE:
@@ -193,11 +204,11 @@ class Execution:
         if event.skill_id != self.skill_id:
             if self.robot_busy and event.status in (SkillStatus.SUCCEEDED, SkillStatus.FAILED):
                 self.robot_busy = False  # the robot is free again: dispatch what was refused
-                return self._advance()
+                return self._advance(event.stamp_ns)
             return []
         match event.status:
             case SkillStatus.SUCCEEDED:
-                self.skill_succeeded = True
+                self.skill_succeeded, self.succeeded_ns = True, event.stamp_ns
                 return self._step_done() if self._effects_visible() else []
             case SkillStatus.FAILED:
                 return self._step_failed(
@@ -273,8 +284,9 @@ class Execution:
         return stop + self._finish(GoalCancelled())
 
     # -- decisions -----------------------------------------------------------------------
-    def _advance(self) -> list[Command]:
-        """Dispatch the next step, if nothing runs and its precondition holds."""
+    def _advance(self, since_ns: int = 0) -> list[Command]:
+        """Dispatch the next step, if nothing runs and its precondition holds; its deadline
+        counts from `since_ns` (0: from the latest sim time)."""
         assert self.plan is not None
         if self.skill_id or self.robot_busy or not self.robot_up:
             return []
@@ -297,7 +309,7 @@ class Execution:
         self.number = self.skill_count
         self.skill_id = self._skill_name()
         self.skill_succeeded = False
-        base_ns = self.input_ns or self.now_ns
+        base_ns = since_ns or self.now_ns
         self.deadline_ns = None if base_ns is None else base_ns + self._budget_ns()
         started = StepStarted(
             plan_id=self.plan.plan_id,
@@ -331,13 +343,16 @@ class Execution:
         return from_wire(step.adds) <= facts and not (from_wire(step.deletes) & facts)
 
     def _step_done(self) -> list[Command]:
+        """The step succeeded and its effects show: the next one starts when the later of
+        the two messages says (their stamps, whichever came first)."""
         assert self.plan is not None
         done = StepSucceeded(
             plan_id=self.plan.plan_id, index=self.index, skill_id=self.skill_id, number=self.number
         )
+        since_ns = max(self.succeeded_ns, self.state_ns)
         self.index += 1
         self.skill_id, self.skill_succeeded, self.deadline_ns = "", False, None
-        return [Emit(done), *self._advance()]
+        return [Emit(done), *self._advance(since_ns)]
 
     def _step_failed(self, reason: str, failure: StepFailure, skill_id: str = "") -> list[Command]:
         assert self.plan is not None

@@ -225,24 +225,14 @@ class ExecutorService:
             assert self.execution is not None
             execution = self.execution
             self._sim_time_seen(execution, delta.stamp_ns)
-            execution.input_ns = delta.stamp_ns or None
-            try:
-                self._run(
-                    execution, execution.on_delta(self.world.state, self.world.revision, delta)
-                )
-            finally:
-                execution.input_ns = None
+            self._run(execution, execution.on_delta(self.world.state, self.world.revision, delta))
 
     def on_skill_event(self, event: SkillEvent, _key: str) -> None:
         self.sim_ns = max(self.sim_ns, event.stamp_ns)
         if self.execution is not None and self._active():
             execution = self.execution
             self._sim_time_seen(execution, event.stamp_ns)
-            execution.input_ns = event.stamp_ns or None
-            try:
-                self._run(execution, execution.on_skill_event(event))
-            finally:
-                execution.input_ns = None
+            self._run(execution, execution.on_skill_event(event))
 
     def on_clock(self, clock: Clock, _key: str) -> None:
         self.sim_ns, self.clock_seen = max(self.sim_ns, clock.stamp_ns), True
