@@ -2,8 +2,8 @@
 drives to it; the simulation tells the kb nothing (`--disturbances-seen-by camera`), the
 pantry camera sees the cup on the other shelf, perception places it through the kb's
 region map, and that delta - not a failed grasp - makes the executor replan the same
-goal before the grasp is tried. (Decision replay of such a run: tests/sim/test_resim.py,
-on the committed fixture.)"""
+goal before the grasp is tried. The recording re-decides the same plans (a step's
+deadline no longer depends on the order the executor got the step's effects and its end)."""
 
 from __future__ import annotations
 
@@ -18,9 +18,11 @@ import msgspec
 import pytest
 
 from schemas.execution import EXECUTOR_EVENTS, ExecutionEvent, Replanned, ReplanReason
+from schemas.perception import PERCEPTION_OBJECTS
 from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
 from schemas.world import KB_DELTA, DeltaCause, Fact, WorldDelta
 from services.recorder.recovery import RecordingScan
+from services.replay.decisions import replay_decisions
 from tests.sim.test_sim_stack import GOAL, Seen
 from tests.support.sim_stack import sim_stack
 from tests.support.up import Up
@@ -124,3 +126,11 @@ def test_the_perception_delta_replans_before_any_grasp_is_tried(run: Run) -> Non
     ]
     grasps = [e.args for e in run.events if e.action == "grasp"]
     assert all(args[2] == "shelf-right" for args in grasps), "no grasp at the emptied shelf"
+
+
+def test_the_recording_re_decides_the_same_plans_from_the_cameras_observations(run: Run) -> None:
+    result = replay_decisions(run.recording)
+    assert result.same, (result.replies_differ, result.diverged)
+    assert len(result.replayed) == 2
+    assert result.fed[PERCEPTION_OBJECTS.path] > 0
+    assert result.replayed[1].steps[0] == ("approach", ("omnirob", "shelf-right", "pantry"))
