@@ -23,14 +23,15 @@ Rules:
   planner's reason when no plan exists; after `max_replans` replans it gives up.
 - Robot faults (the skill contract): a skill that has not ended (or whose effects have
   not shown) by its deadline in sim time (`SkillBudgets`, counted on `sim/clock`) is
-  cancelled and its step failed. A step's deadline counts from the stamps of the messages
-  that let it start, never from the order they came in: after a step done, from the later
-  of its SUCCEEDED event and the kb revision showing its effects (the robot publishes its
-  end only once the kb took the effects, while its clock runs on, and the two reach the
-  executor in either order); after a plan or a robot back, from the latest sim time; a robot whose health token went away and came back
+  cancelled and its step failed; a robot whose health token went away and came back
   fails the step that ran ("robot restarted during ..."); while the robot is away
   nothing is dispatched, and a robot that stays away ends the goal. So a goal never
   waits without a bound.
+- A step's deadline counts from the stamps of the messages that let it start, never from
+  the order they came in: after a step done, from the later of its SUCCEEDED event and
+  the kb revision showing its effects (the robot publishes its end only once the kb took
+  the effects, its clock running on, and the two reach the executor in either order);
+  after a plan or the robot's return, from the latest sim time.
 - Steps are numbered across replans (and, through `skill_count`, executor restarts).
 """
 
