@@ -25,7 +25,7 @@ from typing import Any
 
 from schemas.clock import CLOCK, Clock
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL, CancelGoal, SubmitGoal
-from schemas.goals import GOALS_SESSION_OWNER, MenuOpen, MenuSubmit, PddlGoal
+from schemas.goals import MenuSubmit, PddlGoal
 from services.bench.errors import BenchError
 from services.bench.experiment_figures import RunFigures, run_figures
 from services.bench.experiment_stack import StackFiles, derive_stack
@@ -33,8 +33,8 @@ from services.bench.faults_bench import GoalFollower
 from services.bench.running_stack import RunningStack, wait_until
 from services.bench.stats import percentile
 from services.cli.client import CommandError
-from services.cli.menu_prompt import ChoiceRefused, refusal_text
-from services.cli.render import event_text
+from services.cli.menu_prompt import ChoiceRefused, checking, refusal_text
+from services.cli.render import event_text, verdict_text
 from services.cli.session import RemoteSession
 from services.recorder.errors import RecorderError
 from services.recorder.runs import open_run
@@ -187,14 +187,20 @@ def _submit(
         return
     session = RemoteSession(bus, REQUEST_S)
     try:
-        bus.declare_token(bus.key(GOALS_SESSION_OWNER, session.session_id))
-        view = session.ask(MenuOpen(session_id=session.session_id))
+        view = session.open()
         for label in scenario.menu:
             try:
                 view = session.choose_at(view, label)
             except ChoiceRefused as error:
                 text = refusal_text(error, view, label).strip()
                 raise ScenarioRefused(f"{scenario.path}: `$.goal.menu`: {text}") from None
+        if checking(view):  # the planner checks a complete goal before it may be submitted
+            progress(f"{goal_id}: the planner checks {view.title}")
+            view = session.settle(view)
+        if not view.complete and view.verdict is not None:  # proved impossible: stepped back
+            raise ScenarioRefused(
+                f"{scenario.path}: `$.goal.menu`: not submitted: {verdict_text(view.verdict)}"
+            )
         if not view.complete:
             raise ScenarioRefused(
                 f"{scenario.path}: `$.goal.menu` = {list(scenario.menu)!r} does not complete "

@@ -112,11 +112,15 @@ class RemoteSession:
         self.pushed: queue.Queue[MenuView] = queue.Queue()
         self.out: TextIO = sys.stdout
 
-    def run(self, args: argparse.Namespace) -> int:
+    def open(self) -> MenuView:
+        """Open the session: its owner token, the views the service pushes, its first menu."""
         # The token first: the service closes the session when it goes, whatever happens.
         self.bus.declare_token(self.bus.key(GOALS_SESSION_OWNER, self.session_id))
         self.bus.subscribe(GOALS_MENU, lambda view, _key: self.pushed.put(view), self.session_id)
-        view = self.ask(MenuOpen(session_id=self.session_id))
+        return self.ask(MenuOpen(session_id=self.session_id))
+
+    def run(self, args: argparse.Namespace) -> int:
+        view = self.open()
         submitted = False
         try:
             if args.choose:
