@@ -17,7 +17,10 @@ Rules:
   camera saw (news to the robot) that falsifies the running step's precondition stops
   that skill and replans at once: it cannot succeed (a robot that reports a change itself
   fails its own skill).
-- A failed step is replanned from the state it left.
+- A failed step is replanned from the state it left. A step that failed twice in a row
+  on the same kb revision (the world did not change) is not dispatched a third time: a
+  new plan that starts with it again on that revision ends the goal as failed, with the
+  step's reason (the robot would only repeat what cannot succeed).
 - The execution ends as soon as the goal holds, also when the world made it true (then a
   skill still running is stopped: nothing is left for it to do), and fails with the
   planner's reason when no plan exists; after `max_replans` replans it gives up.
@@ -64,6 +67,7 @@ from services.world.facts import from_wire
 from services.world.resolve import ResolvedGoal
 
 DEFAULT_MAX_REPLANS = 10
+REPEATED_FAILURES = 2  # a step failing this often on one kb revision is not run again
 
 
 @dataclass(frozen=True)
@@ -122,6 +126,11 @@ class Execution:
     replans: int = 0
     pending_replan: tuple[ReplanReason, str] | None = None
     robot_busy: bool = False  # a dispatch was refused because another skill runs
+    # The step that failed last, the kb revision it failed on and how often in a row it
+    # failed there (see `_repeats_failure`).
+    failed_step: tuple[PlanStep, int] | None = None
+    failed_times: int = 0
+    failed_reason: str = ""
     interrupted: str = ""  # the skill that ran when the robot went away
 
     # -- inputs --------------------------------------------------------------------------
@@ -141,6 +150,9 @@ class Execution:
             why = plan_reaches_goal(reply.steps, self.state, self.problem, self.goal)
             if why is not None:  # the world moved on while the planner worked
                 return self._replan(ReplanReason.PLAN_INVALID, why)
+        repeated = self._repeats_failure(reply)
+        if repeated:
+            return self._finish(GoalFailed(outcome=PlanOutcome.ERROR, reason=repeated))
         self.plan, self.index, self.phase = reply, 0, Phase.STEPPING
         commands: list[Command] = [
             Emit(PlanStarted(plan_id=reply.plan_id, steps=reply.steps, revision=reply.revision))
@@ -367,7 +379,24 @@ class Execution:
         )
         self.skill_id, self.skill_succeeded, self.deadline_ns = "", False, None
         self.pending_replan = None
+        key = (self.plan.steps[self.index], self.revision)
+        self.failed_times = self.failed_times + 1 if key == self.failed_step else 1
+        self.failed_step, self.failed_reason = key, reason
         return [Emit(failed), *self._replan(ReplanReason.STEP_FAILED, reason)]
+
+    def _repeats_failure(self, reply: PlanReply) -> str:
+        """Why `reply` must not be executed: its first step failed twice in a row on the
+        kb revision it would run on now ("" if it may run)."""
+        if self.failed_step is None or self.failed_times < REPEATED_FAILURES or not reply.steps:
+            return ""
+        step, revision = self.failed_step
+        if reply.steps[0] != step or revision != self.revision:
+            return ""
+        text = f"({' '.join((step.action, *step.args))})"
+        return (
+            f"{text} failed {self.failed_times} times on the unchanged world (kb revision "
+            f"{revision}) and the new plan would run it again; last: {self.failed_reason}"
+        )
 
     def _check_rest(self, perceived: bool) -> list[Command]:
         """After a disturbance: keep the plan if its rest still reaches the goal."""

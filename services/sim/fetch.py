@@ -73,8 +73,11 @@ class Fetch:
         self.gripper_index = [names.index(n) for n in GRIPPER_JOINTS]
         self.torso_index = names.index("torso_lift_joint")
         self.limits = np.asarray(self.articulation.get_qlimits(), dtype=np.float64)
+        # The rolls have no limits: PhysX wraps their positions like the base's yaw.
+        self._continuous = np.isinf(self.limits[self.arm_index, 0])
         self.tcp = self.links[TCP_LINK]
-        self._yaw_goal = 0.0  # the base's yaw target, as any turn of it (see anchor_yaw)
+        self._yaw_goal = 0.0  # the base's yaw target, as any turn of it (see anchor_drives)
+        self._arm_goal = np.asarray(ARM_REST, dtype=np.float64)  # as commanded, unwrapped
         self._tcp_index = list(self.links).index(TCP_LINK)
         self._ik = self.articulation.create_pinocchio_model()
         self._ik_mask = np.zeros(len(names), dtype=np.int32)
@@ -110,11 +113,12 @@ class Fetch:
         return float(x), float(y), float(yaw)
 
     def arm(self) -> np.ndarray:
-        return self.qpos()[self.arm_index]
+        """The arm joints, each continuous one as the turn nearest its goal: the reading
+        PhysX's wrap (see anchor_drives) does not jump, so it compares with the goals."""
+        return _near_turn(self.qpos()[self.arm_index], self._arm_goal, self._continuous)
 
     def arm_target(self) -> np.ndarray:
-        joints = list(self.joints.values())
-        return np.array([float(joints[i].get_drive_target()[0]) for i in self.arm_index])
+        return self._arm_goal.copy()
 
     def tcp_pose(self) -> sapien.Pose:
         return self.tcp.entity_pose
@@ -133,6 +137,7 @@ class Fetch:
         for joint, target in zip(self.joints.values(), q, strict=True):
             joint.set_drive_target(float(target))
         self._yaw_goal = yaw_rad
+        self._arm_goal = np.asarray(ARM_REST, dtype=np.float64)
 
     def drive_base(self, x_m: float, y_m: float, yaw_rad: float) -> None:
         """Drive the base towards a floor pose (the yaw as any turn of it)."""
@@ -140,22 +145,33 @@ class Fetch:
         joints = list(self.joints.values())
         for index, target in zip(self.base_index[:2], (x_m, y_m), strict=True):
             joints[index].set_drive_target(float(target))
-        self.anchor_yaw()
+        self.anchor_drives()
 
-    def anchor_yaw(self) -> None:
-        """Express the yaw goal as the turn nearest the yaw now; called before every
-        physics step. PhysX keeps the continuous yaw joint's position in [-2 pi, 2 pi)
-        and jumps it by 4 pi when it leaves that range, while a drive target stays
-        where it was set: a target near 2 pi outlives such a jump and the drive would
-        spin the base a full turn back (it did, after a half turn ending at 2 pi)."""
+    def anchor_drives(self) -> None:
+        """Express the goals of the continuous joints (the base's yaw, the arm's rolls) as
+        the turns nearest their positions now; called before every physics step. PhysX
+        keeps a continuous joint's position in [-2 pi, 2 pi) and jumps it by 4 pi when it
+        leaves that range, while a drive target stays where it was set: a target beyond
+        2 pi outlives such a jump and the drive spins the joint back a turn, again and
+        again (the base did, after a half turn ending at 2 pi; a roll did, when the
+        place's IK reached past 2 pi, and the arm missed its pose by 5.96 rad)."""
         _, _, yaw_now = self.base()
         target = yaw_now + wrap_angle(self._yaw_goal - yaw_now)
         self.joints[BASE_JOINTS[2]].set_drive_target(float(target))
+        now = self.qpos()[self.arm_index]
+        anchored = _near_turn(self._arm_goal, now, self._continuous)
+        joints = list(self.joints.values())
+        for index, goal, continuous in zip(self.arm_index, anchored, self._continuous, strict=True):
+            if continuous:
+                joints[index].set_drive_target(float(goal))
 
     def drive_arm(self, qpos: np.ndarray) -> None:
+        """Drive the arm towards joint positions (a continuous joint's as any turn)."""
+        self._arm_goal = np.asarray(qpos, dtype=np.float64).copy()
         joints = list(self.joints.values())
         for index, target in zip(self.arm_index, qpos, strict=True):
             joints[index].set_drive_target(float(target))
+        self.anchor_drives()
 
     def drive_gripper(self, opening_m: float) -> None:
         joints = list(self.joints.values())
@@ -178,7 +194,7 @@ class Fetch:
         None if none does. `planar`: keep the arm in the base's vertical plane (the
         full arm only if that fails), for poses that must fit through doorways."""
         q_now = self.qpos()
-        current = q_now[self.arm_index]
+        current = self.arm()
         lo, hi = self.limits[self.arm_index].T
         rng = np.random.default_rng(0)
         finite_lo, finite_hi = np.where(np.isinf(lo), -np.pi, lo), np.where(np.isinf(hi), np.pi, hi)
@@ -258,6 +274,12 @@ def _nearest_turn(
             return None
         result[k] = min(max(turned, lo[k]), hi[k])
     return result
+
+
+def _near_turn(angles: np.ndarray, reference: np.ndarray, continuous: np.ndarray) -> np.ndarray:
+    """`angles` with each continuous one moved by whole turns nearest `reference`."""
+    wrapped = reference + np.vectorize(wrap_angle)(angles - reference)
+    return np.where(continuous, wrapped, angles)
 
 
 def _travel(a: np.ndarray, b: np.ndarray) -> float:

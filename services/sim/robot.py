@@ -3,7 +3,11 @@
 It turns the engine's outputs, which say what the physics shows, into facts for the kb:
 - a skill that succeeded physically makes its action's effects true (computed by the
   domain's action model in the kb's state at that moment, as the symbolic robot does);
-  a failed skill changes nothing;
+  a failed (or cancelled) skill makes true only what the gripper feels: if it no longer
+  holds an object the kb has in it (a drop that let go, then failed), the arm is empty
+  and the object where it rests; if it holds one the kb does not (a grasp that closed on
+  it, then failed), the object is in the gripper - so the kb never keeps the robot
+  holding what it does not, and no action is retried that cannot succeed;
 - a disturbance sets the moved object's `position` to the furniture whose region now
   holds it, or to the domain's constant `nowhere` (lost to the robot) when it rests in no
   region or was removed - a fluent always has a value, so the kb refuses to drop it; a
@@ -87,8 +91,15 @@ class SimRobot:
     def cancel(self, skill_id: str) -> SkillUpdate:
         stopped = self.sim.cancel(skill_id)
         self._hand_out()
+        add, remove = self._gripper_facts()
         return SkillUpdate(
-            stopped.skill_id, stopped.action, stopped.args, stopped.status, "cancelled"
+            stopped.skill_id,
+            stopped.action,
+            stopped.args,
+            stopped.status,
+            "cancelled",
+            add=add,
+            remove=remove,
         )
 
     def disturb(self, disturbance: Disturbance) -> None:
@@ -142,8 +153,19 @@ class SimRobot:
 
     def _skill_facts(self, update: PhysicalUpdate) -> SkillUpdate:
         if update.status is not SkillStatus.SUCCEEDED:
+            add, remove = (
+                self._gripper_facts()
+                if update.status is SkillStatus.FAILED
+                else (frozenset(), frozenset())
+            )
             return SkillUpdate(
-                update.skill_id, update.action, update.args, update.status, update.reason
+                update.skill_id,
+                update.action,
+                update.args,
+                update.status,
+                update.reason,
+                add=add,
+                remove=remove,
             )
         action = self.problem.domain.actions[update.action]
         try:
@@ -159,6 +181,28 @@ class SimRobot:
         return SkillUpdate(
             update.skill_id, update.action, update.args, update.status, add=add, remove=remove
         )
+
+    def _gripper_facts(self) -> tuple[frozenset[Fact], frozenset[Fact]]:
+        """Facts (add, remove) that make the kb's state agree with what the gripper
+        holds now; where a let-go object went is reported as for a disturbance."""
+        robot = self.robot_name
+        grip = self.sim.hand.grip
+        held = grip.name if grip is not None else None
+        add: set[Fact] = set()
+        remove: set[Fact] = set()
+        believed = [
+            f.args[0] for f in self.state.facts_of(PLACE_FUNCTION) if f.args[1:] == (robot,)
+        ]
+        for obj in believed:
+            if obj != held:
+                base = self.sim.base_of(obj) if self.seen_by == "report" else ""
+                add.add(Fact(PLACE_FUNCTION, (obj, base or NOWHERE)))
+                add.add(Fact(ARM_EMPTY, (robot,)))
+        if held is not None and held not in believed:
+            add.add(Fact(PLACE_FUNCTION, (held, robot)))
+            add.discard(Fact(ARM_EMPTY, (robot,)))
+            remove.add(Fact(ARM_EMPTY, (robot,)))
+        return frozenset(add), frozenset(remove)
 
     def _change_facts(self, change: PhysicalChange) -> WorldChange:
         obj, robot = change.object, self.robot_name

@@ -69,7 +69,7 @@ class SimWorld:
 
     def advance(self) -> None:
         """One physics step of `dt_s`."""
-        self.robot.anchor_yaw()
+        self.robot.anchor_drives()
         self.sapien_scene.step()
         self.step += 1
 

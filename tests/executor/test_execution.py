@@ -173,3 +173,16 @@ def test_a_change_the_robot_reported_leaves_its_running_skill_to_fail_by_itself(
     loop, _ = _grasp_running()
     state, revision = loop.kb.state, loop.kb.revision
     assert loop.execution.on_world(state, revision, expected=False) == []
+
+
+def test_a_step_failing_twice_on_an_unchanged_world_is_not_run_a_third_time() -> None:
+    """The drive to the kitchen fails whenever it is called and changes nothing: it is
+    retried once, then the goal fails with its reason (not ten replans of the same call)."""
+    loop = Loop(CUP_ON_TABLE, failures={"move": set(range(1, 20))})
+    events = loop.run()
+    assert [c.action for c in loop.calls].count("move") == 2
+    last = events[-1]
+    assert isinstance(last, GoalFailed) and last.outcome is PlanOutcome.ERROR
+    assert last.reason.startswith("(move omnirob kitchen pantry) failed 2 times on the unchanged")
+    assert "last: " in last.reason and "gave up" not in last.reason
+    assert loop.execution.replans == 2
