@@ -118,7 +118,11 @@ class Fetch:
         return _near_turn(self.qpos()[self.arm_index], self._arm_goal, self._continuous)
 
     def arm_target(self) -> np.ndarray:
-        return self._arm_goal.copy()
+        """The arm's drive targets as PhysX holds them (float32), each continuous one as
+        the turn of its goal."""
+        joints = list(self.joints.values())
+        held = np.array([float(joints[i].get_drive_target()[0]) for i in self.arm_index])
+        return _near_turn(held, self._arm_goal, self._continuous)
 
     def tcp_pose(self) -> sapien.Pose:
         return self.tcp.entity_pose
@@ -277,9 +281,11 @@ def _nearest_turn(
 
 
 def _near_turn(angles: np.ndarray, reference: np.ndarray, continuous: np.ndarray) -> np.ndarray:
-    """`angles` with each continuous one moved by whole turns nearest `reference`."""
-    wrapped = reference + np.vectorize(wrap_angle)(angles - reference)
-    return np.where(continuous, wrapped, angles)
+    """`angles` with each continuous one moved by the whole turns that bring it nearest
+    `reference`; an angle already nearest stays bit for bit (no turn: no rounding, so the
+    physics, and re-simulation of recorded runs, is as before where nothing wraps)."""
+    turns = np.where(continuous, np.round((reference - angles) / (2 * math.pi)), 0.0)
+    return np.where(turns == 0.0, angles, angles + turns * 2 * math.pi)
 
 
 def _travel(a: np.ndarray, b: np.ndarray) -> float:

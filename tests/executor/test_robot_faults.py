@@ -70,11 +70,13 @@ def test_a_goal_whose_skills_always_hang_ends_failed_within_the_replan_bound() -
         durations={"*": 10_000},
         budgets=SkillBudgets.parse(["*=1"]),
     )
-    loop.execution.max_replans = 2
+    # One replan: the bound ends the goal before the second failure of the same step
+    # on the same kb revision does (that ends it too: test_execution).
+    loop.execution.max_replans = 1
     events = loop.run(max_steps=1_000)
     assert isinstance(events[-1], GoalFailed), loop.kinds()
-    assert "gave up after 2 replans" in events[-1].reason
-    assert sum(isinstance(e, StepFailed) for e in events) == 3
+    assert "gave up after 1 replans" in events[-1].reason
+    assert sum(isinstance(e, StepFailed) for e in events) == 2
 
 
 def test_a_robot_restarted_during_the_grasp_fails_the_step_and_the_goal_is_still_reached() -> None:
