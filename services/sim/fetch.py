@@ -157,8 +157,8 @@ class Fetch:
         keeps a continuous joint's position in [-2 pi, 2 pi) and jumps it by 4 pi when it
         leaves that range, while a drive target stays where it was set: a target beyond
         2 pi outlives such a jump and the drive spins the joint back a turn, again and
-        again (the base did, after a half turn ending at 2 pi; a roll did, when the
-        place's IK reached past 2 pi, and the arm missed its pose by 5.96 rad)."""
+        again (the base did, after a half turn ending at 2 pi; the wrist roll did, when
+        a place's IK put it at -7.5 rad, and the arm missed its pose by 5.96 rad)."""
         _, _, yaw_now = self.base()
         target = yaw_now + wrap_angle(self._yaw_goal - yaw_now)
         self.joints[BASE_JOINTS[2]].set_drive_target(float(target))
