@@ -25,7 +25,7 @@ from typing import Any
 
 from schemas.clock import CLOCK, Clock
 from schemas.execution import EXECUTOR_EVENTS, EXECUTOR_GOAL, CancelGoal, SubmitGoal
-from schemas.goals import GOALS_SESSION_OWNER, MenuOpen, MenuSubmit, PddlGoal
+from schemas.goals import GOALS_MENU, GOALS_SESSION_OWNER, MenuOpen, MenuSubmit, PddlGoal
 from services.bench.errors import BenchError
 from services.bench.experiment_figures import RunFigures, run_figures
 from services.bench.experiment_stack import StackFiles, derive_stack
@@ -33,7 +33,7 @@ from services.bench.faults_bench import GoalFollower
 from services.bench.running_stack import RunningStack, wait_until
 from services.bench.stats import percentile
 from services.cli.client import CommandError
-from services.cli.menu_prompt import ChoiceRefused, refusal_text
+from services.cli.menu_prompt import ChoiceRefused, checking, refusal_text
 from services.cli.render import event_text
 from services.cli.session import RemoteSession
 from services.recorder.errors import RecorderError
@@ -188,6 +188,8 @@ def _submit(
     session = RemoteSession(bus, REQUEST_S)
     try:
         bus.declare_token(bus.key(GOALS_SESSION_OWNER, session.session_id))
+        # The planner's verdict on the goal comes on the session's menu (settle waits).
+        bus.subscribe(GOALS_MENU, lambda view, _key: session.pushed.put(view), session.session_id)
         view = session.ask(MenuOpen(session_id=session.session_id))
         for label in scenario.menu:
             try:
@@ -195,6 +197,8 @@ def _submit(
             except ChoiceRefused as error:
                 text = refusal_text(error, view, label).strip()
                 raise ScenarioRefused(f"{scenario.path}: `$.goal.menu`: {text}") from None
+        if checking(view):  # the goals service submits a goal only once it is judged
+            view = session.settle(view)
         if not view.complete:
             raise ScenarioRefused(
                 f"{scenario.path}: `$.goal.menu` = {list(scenario.menu)!r} does not complete "
