@@ -68,6 +68,7 @@ class KbService:
         self.run_id = run_id
         self.time = SimTime(stamp_ns=stamp_ns, max_lead_ns=max_lead_ns)
         self.tracker = PlacementTracker(region_map) if region_map else None
+        self._last_delta: WorldDelta | None = None  # the latest committed change
         self.sightings = Sightings(unseen_after_ns)
         self.unknown_base = unknown_base
         if self.tracker is not None:
@@ -115,6 +116,7 @@ class KbService:
             )
             if proposal is None:
                 self.time.follow(stamp_ns)
+                self._publish_again()
                 return WorldDelta(
                     stamp_ns=stamp_ns,
                     revision=self.kb.revision,
@@ -296,7 +298,18 @@ class KbService:
             self._expect(change.added, cause, change.skill_id)
         self.bus.publish(KB_DELTA, delta)
         self.bus.publish(KB_STATE, state)
+        self._last_delta = delta
         return delta
+
+    def _publish_again(self) -> None:
+        """The latest revision, once more. An update that changes nothing is most often a
+        sender's retry of one the kb already made without the sender hearing back: a kb
+        stopped past the bus's lease makes it as it resumes, while its session is being
+        re-established, and those publications reach no one. Clients skip a revision they
+        have (services/world/mirror.py), so the repeat is harmless."""
+        if self._last_delta is not None:
+            self.bus.publish(KB_DELTA, self._last_delta)
+        self.bus.publish(KB_STATE, self.world_state())
 
     def _expect(self, added: frozenset[Fact], cause: DeltaCause, skill_id: str) -> None:
         """A new placement resets its misses; a skill's becomes an expectation."""

@@ -99,16 +99,6 @@ def test_a_robot_killed_mid_grasp_fails_the_step_resumes_its_clock_and_the_goal_
     assert disturbance_updates(recording) == 1, "the restarted robot fired it again"
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason=(
-        "known defect, open: a kb stopped past Zenoh's 10 s lease can apply the skill's "
-        "effects as it resumes while its session is being re-established; the kb/delta and "
-        "kb/state of that revision reach no subscriber, later updates change nothing and "
-        "publish nothing, so the executor never sees the effects (its goal then fails with "
-        "that reason). Seen in about one full run in three."
-    ),
-)
 def test_a_kb_paused_twelve_seconds_mid_skill_loses_no_effects(tmp_path: Path) -> None:
     # Real time (one 50 ms step per 50 ms), so the pause stays within the skill deadlines.
     up = start(tmp_path, MOVE_CUP_ON_GRASP, step_period_s=0.05)

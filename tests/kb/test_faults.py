@@ -66,8 +66,11 @@ def test_a_full_disk_refuses_the_update_and_keeps_the_last_good_revision(
         assert "cannot journal revision" in refused.reply.detail
         assert "No space left on device" in refused.reply.detail
         good = rig.client.request(KB_QUERY, StateQuery())
-        wait_for(lambda: len(rig.deltas) == good.revision, 2, "every accepted delta published")
-        assert [d.revision for d in rig.deltas] == list(range(1, good.revision + 1))
+        # (a move to where the cup already is publishes the latest revision again)
+        published = lambda: sorted({d.revision for d in rig.deltas})  # noqa: E731
+        every = list(range(1, good.revision + 1))
+        wait_for(lambda: published() == every, 2, "every accepted delta published")
+        assert all(d.revision <= good.revision for d in rig.deltas), "none refused published"
         assert rig.service.kb.revision == good.revision, "nothing changed in memory"
         tiny_disk.free()
         resumed = rig.client.request(KB_UPDATE, update)  # the writer retries

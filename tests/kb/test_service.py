@@ -67,6 +67,19 @@ def test_update_publishes_a_delta_and_query_sees_it(rig: Rig) -> None:
     assert state.revision == 1 and state.facts == (CUP_RIGHT,)
 
 
+def test_a_retried_update_publishes_the_latest_revision_again(rig: Rig) -> None:
+    """A sender retries a change the kb made while its publications went nowhere (a kb
+    stopped past the bus's lease): the retry changes nothing, and the revision goes out
+    again, so a client that missed it catches up."""
+    update = StateUpdate(add=(CUP_RIGHT,), source="test", stamp_ns=5)
+    made = rig.client.request(KB_UPDATE, update)
+    wait_for(lambda: len(rig.deltas) == 1, 2, "the published delta")
+    again = rig.client.request(KB_UPDATE, update)
+    assert again.revision == 1 and not again.added and not again.removed
+    wait_for(lambda: len(rig.deltas) == 2, 2, "the delta published again")
+    assert rig.deltas == [made, made]
+
+
 @pytest.mark.parametrize(
     ("update", "code", "detail"),
     [
