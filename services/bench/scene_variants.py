@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Any
 
-import msgspec
-
+from services.runtime.config import dump_toml
 from services.world.scene import Scene, load_scene
 
 
@@ -32,34 +30,3 @@ def placed(scene_path: Path, spots: dict[str, tuple[float, float]], out: Path) -
             obj["at_m"] = list(spots[obj["name"]])
     out.write_text(f"# {scene_path.name} with objects placed elsewhere\n" + dump_toml(document))
     return load_scene(out)
-
-
-def dump_toml(document: dict[str, Any]) -> str:
-    """TOML text of a document of scalars, tables and arrays of tables (nested tables
-    inline), as `tomllib` reads back to the same document."""
-    lines: list[str] = []
-    tables: list[str] = []
-    for key, value in document.items():
-        if isinstance(value, dict):
-            tables += ["", f"[{key}]", *(f"{k} = {_value(v)}" for k, v in value.items())]
-        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
-            for entry in value:
-                tables += ["", f"[[{key}]]", *(f"{k} = {_value(v)}" for k, v in entry.items())]
-        else:
-            lines.append(f"{key} = {_value(value)}")
-    return "\n".join(lines + tables) + "\n"
-
-
-def _value(value: Any) -> str:
-    match value:
-        case bool():
-            return "true" if value else "false"
-        case int() | float():
-            return repr(value)
-        case str():
-            return msgspec.json.encode(value).decode()  # a JSON string is a TOML basic string
-        case list():
-            return "[" + ", ".join(_value(v) for v in value) + "]"
-        case dict():
-            return "{ " + ", ".join(f"{k} = {_value(v)}" for k, v in value.items()) + " }"
-    raise TypeError(f"no TOML form for {value!r}")

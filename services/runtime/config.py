@@ -269,3 +269,36 @@ def _require_closed(config_type: Any) -> None:
 
     visit(mi.type_info(config_type), set())
     _CLOSED.add(config_type)
+
+
+def dump_toml(document: dict[str, Any]) -> str:
+    """TOML text of a document of scalars, tables and arrays of tables (nested tables
+    inline), as `tomllib` reads back to the same document: for tools that write a config
+    derived from a shipped one."""
+    lines: list[str] = []
+    tables: list[str] = []
+    for key, value in document.items():
+        if isinstance(value, dict):
+            tables += ["", f"[{key}]", *(f"{k} = {toml_value(v)}" for k, v in value.items())]
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            for entry in value:
+                tables += ["", f"[[{key}]]", *(f"{k} = {toml_value(v)}" for k, v in entry.items())]
+        else:
+            lines.append(f"{key} = {toml_value(value)}")
+    return "\n".join(lines + tables) + "\n"
+
+
+def toml_value(value: Any) -> str:
+    """The TOML form of one value (an inline table for a dict)."""
+    match value:
+        case bool():
+            return "true" if value else "false"
+        case int() | float():
+            return repr(value)
+        case str():
+            return msgspec.json.encode(value).decode()  # a JSON string is a TOML basic string
+        case list():
+            return "[" + ", ".join(toml_value(v) for v in value) + "]"
+        case dict():
+            return "{ " + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + " }"
+    raise TypeError(f"no TOML form for {value!r}")

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import msgspec
 
-from services.runtime.config import ConfigError, load_toml
+from services.runtime.config import ConfigError, load_toml, toml_value
 
 
 class ServiceSpec(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -105,16 +105,16 @@ def expand(command: list[str], values: dict[str, str]) -> list[str]:
 def dump_stack(stack: Stack) -> str:
     """The TOML text of `stack` (read back by `load_stack` as the same stack), for tools
     that derive a stack from a shipped one (e.g. a faster clock for a benchmark)."""
-    lines = [f"name = {_toml(stack.name)}", f"stop_grace_s = {_toml(stack.stop_grace_s)}"]
+    lines = [f"name = {toml_value(stack.name)}", f"stop_grace_s = {toml_value(stack.stop_grace_s)}"]
     for service in stack.services:
         lines += ["", "[[services]]"]
         for field in msgspec.structs.fields(ServiceSpec):
             value = getattr(service, field.name)
             if field.name != "env":
-                lines.append(f"{field.name} = {_toml(value)}")
+                lines.append(f"{field.name} = {toml_value(value)}")
         if service.env:
             lines.append("[services.env]")
-            lines += [f"{_toml(k)} = {_toml(v)}" for k, v in sorted(service.env.items())]
+            lines += [f"{toml_value(k)} = {toml_value(v)}" for k, v in sorted(service.env.items())]
     return "\n".join(lines) + "\n"
 
 
@@ -131,16 +131,3 @@ def with_arguments(stack: Stack, extra: dict[str, list[str]]) -> Stack:
             for s in stack.services
         ],
     )
-
-
-def _toml(value: object) -> str:
-    match value:
-        case bool():
-            return "true" if value else "false"
-        case int() | float():
-            return repr(value)
-        case str():
-            return msgspec.json.encode(value).decode()  # a JSON string is a TOML basic string
-        case list():
-            return "[" + ", ".join(_toml(v) for v in value) + "]"
-    raise TypeError(f"no TOML form for {value!r}")

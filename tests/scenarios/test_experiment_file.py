@@ -13,8 +13,8 @@ import pytest
 from services.bench.experiment import stack_files
 from services.bench.experiment_stack import derive_stack
 from services.bench.loop_bench import MOMENTS
-from services.bench.scene_variants import dump_toml, placed
-from services.runtime.config import ConfigError
+from services.bench.scene_variants import placed
+from services.runtime.config import ConfigError, dump_toml
 from services.scenarios.experiment import load_scenario
 from services.supervisor.stack import load_stack
 

@@ -19,17 +19,10 @@ from schemas.execution import (
 )
 from schemas.goals import Goal
 from services.runtime.bus import Bus
+from services.runtime.config import toml_value
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "deploy" / "stacks" / "closed-loop.toml"
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    return str(value).lower() if isinstance(value, bool) else str(value)
 
 
 def _stack_path(path: Path) -> str:
@@ -47,7 +40,7 @@ def closed_loop_stack(tmp_path: Path, disturbances: str = "", step_period_s: flo
     stack = tomllib.loads(SHIPPED.read_text())
     script = tmp_path / "disturbances.toml"
     script.write_text(disturbances)
-    lines = [f"name = {_toml_value(stack['name'])}"]
+    lines = [f"name = {toml_value(stack['name'])}"]
     for service in stack["services"]:
         command = list(service["command"])
         if service["name"] == "skills":
@@ -56,8 +49,7 @@ def closed_loop_stack(tmp_path: Path, disturbances: str = "", step_period_s: flo
             command += ["--step-period-s", str(step_period_s)]
         lines.append("\n[[services]]")
         lines += [
-            f"{key} = {_toml_value(value)}"
-            for key, value in {**service, "command": command}.items()
+            f"{key} = {toml_value(value)}" for key, value in {**service, "command": command}.items()
         ]
     path = tmp_path / "closed-loop.toml"
     path.write_text("\n".join(lines) + "\n")
