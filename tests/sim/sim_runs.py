@@ -21,10 +21,13 @@ FIXTURE = REPO / "recordings" / "fixtures" / "fetch-cup-sim-disturbed.mcap"
 GOAL = "(= (position cup1) dining-table)"
 
 
-def run_goal(tmp_path: Path, cameras: str) -> tuple[subprocess.CompletedProcess[str], Path, Up]:
-    """The shipped SAPIEN stack at --rate max rendering `cameras`, the README's goal
-    command, the stack stopped: the command's outcome and the run's recording."""
-    stack = sim_stack(tmp_path, cameras=cameras)
+def run_goal(
+    tmp_path: Path, cameras: str, script: str = ""
+) -> tuple[subprocess.CompletedProcess[str], Path, Up]:
+    """The shipped SAPIEN stack at --rate max rendering `cameras` (disturbed by `script`
+    instead of its own, if given), the README's goal command, the stack stopped: the
+    command's outcome and the run's recording."""
+    stack = sim_stack(tmp_path, cameras=cameras, script=script)
     up = Up(tmp_path, stack, services=len(load_stack(stack).services))
     try:
         wait_for(up.all_ready, 120, "the stack's services ready")

@@ -7,10 +7,7 @@ deadline no longer depends on the order the executor got the step's effects and 
 
 from __future__ import annotations
 
-import signal
 import subprocess
-import sys
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,10 +20,9 @@ from schemas.skills import SIM_SKILL_EVENTS, SkillEvent, SkillStatus
 from schemas.world import KB_DELTA, DeltaCause, Fact, WorldDelta
 from services.recorder.recovery import RecordingScan
 from services.replay.decisions import replay_decisions
-from tests.sim.test_sim_stack import GOAL, Seen
-from tests.support.sim_stack import sim_stack
+from tests.sim.sim_runs import run_goal
+from tests.sim.test_sim_stack import Seen
 from tests.support.up import Up
-from tests.support.waiting import wait_for
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -63,26 +59,10 @@ def _decoded(recording: Path) -> tuple[list[WorldDelta], list[SkillEvent], list[
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Run]:
+def run(tmp_path_factory: pytest.TempPathFactory) -> Run:
     tmp_path = tmp_path_factory.mktemp("camera-loop")
-    up = Up(tmp_path, sim_stack(tmp_path, cameras="pantry", script=DURING_THE_APPROACH), services=7)
-    try:
-        wait_for(up.all_ready, 120, "the seven services ready")
-        goal = subprocess.run(
-            [sys.executable, "-m", "services.cli.main", "goal", "--port", str(up.port), GOAL],
-            capture_output=True,
-            text=True,
-            timeout=240,
-        )
-        up.process.send_signal(signal.SIGTERM)
-        up.process.wait(30)
-        (recording,) = up.recordings.glob("*.mcap")
-        yield Run(up, goal, recording, *_decoded(recording), Seen.of(recording))
-    except BaseException:
-        print(up.output())
-        raise
-    finally:
-        up.close()
+    goal, recording, up = run_goal(tmp_path, "pantry", script=DURING_THE_APPROACH)
+    return Run(up, goal, recording, *_decoded(recording), Seen.of(recording))
 
 
 def test_the_goal_is_reached_with_the_cup_on_the_table(run: Run) -> None:
